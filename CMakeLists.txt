@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.25)
+project(catenaryd VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Condition monitoring of multi-rope friction hoist catenaries")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(CATENARY_WERROR "Treat warnings as errors" OFF)
+option(CATENARY_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
+option(CATENARY_BUILD_BENCHMARKS "Build the Google Benchmarks" ${PROJECT_IS_TOP_LEVEL})
+
+include(GNUInstallDirs)
+find_package(PkgConfig REQUIRED)
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Boost REQUIRED COMPONENTS iostreams)
+
+# Warnings for the project's own targets only (dependencies come in as SYSTEM).
+add_library(catenary_warnings INTERFACE)
+target_compile_options(catenary_warnings INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wcast-align -Wunused
+  -Woverloaded-virtual -Wnull-dereference -Wdouble-promotion -Wformat=2
+  $<$<BOOL:${CATENARY_WERROR}>:-Werror>)
+
+add_subdirectory(src)
+add_subdirectory(tools)
+
+if(CATENARY_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/catenaryd
+        FILES_MATCHING PATTERN "*.json")

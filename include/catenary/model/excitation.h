@@ -1,0 +1,42 @@
+// Boundary excitation of a catenary: groove deflection as harmonics of the wheel's rotation
+// angle (paper Eq. 6, written with theta = s/R so the phase stays right while c changes).
+#pragma once
+
+#include <vector>
+
+namespace catenary::model {
+
+struct Harmonic {
+  int order = 1;            // n: multiple of the rotation frequency
+  double amplitude_m = 0;   // a_n
+  double phase_rad = 0;     // phi_n
+};
+
+// e, de/dt and d2e/dt2 of one groove at one instant.
+struct GrooveMotion {
+  double displacement_m = 0;
+  double velocity_m_per_s = 0;
+  double accel_m_per_s2 = 0;
+};
+
+// e(t) = sum_n a_n sin(n theta + phi_n), with theta(t) = s(t)/R:
+//   de/dt   = sum a_n n theta' cos(.)
+//   d2e/dt2 = sum a_n (n theta'' cos(.) - (n theta')^2 sin(.)),  theta' = c/R, theta'' = c'/R
+class GrooveExcitation {
+ public:
+  GrooveExcitation() = default;
+  explicit GrooveExcitation(std::vector<Harmonic> harmonics);
+
+  GrooveMotion at(double theta_rad, double theta_rate_rad_per_s,
+                  double theta_accel_rad_per_s2) const;
+
+  const std::vector<Harmonic>& harmonics() const { return harmonics_; }
+  bool empty() const { return harmonics_.empty(); }
+  int max_order() const { return max_order_; }
+
+ private:
+  std::vector<Harmonic> harmonics_;
+  int max_order_ = 0;
+};
+
+}  // namespace catenary::model

@@ -1,0 +1,30 @@
+// Rope tension along a trip: paper Eqs. (2)-(4).
+#pragma once
+
+#include "catenary/model/hoist.h"
+
+namespace catenary::model {
+
+// m_t(t) of paper Eq. (4): the equivalent mass hanging on the catenary side, kg.
+//   m_t = m_m + m_z + n2 rho_w (h - l) + m_er + m_q + n1 rho l
+// payload_kg is m_m of the present trip (0 for an empty conveyance).
+double equivalent_mass_kg(const HoistParameters& hoist, double payload_kg,
+                          double hanging_length_m);
+
+// P_A(t) of paper Eq. (3), the mean tension per main rope in the catenary, N:
+//   P_A = [m_t (g + a) - m_er g] / n1
+// with a the conveyance's upward acceleration. m_er takes part in the acceleration but
+// carries no weight, hence the - m_er g.
+double mean_rope_tension_n(const HoistParameters& hoist, double payload_kg,
+                           double hanging_length_m, double conveyance_up_accel_m_per_s2);
+
+// Payload of a load state: 0 for empty, the hoist's payload mass for a full load.
+double payload_kg(const HoistParameters& hoist, Load load);
+
+// Hanging length l when the conveyance has travelled position_m along the trip (position_m
+// = s = integral of c dt, positive downward). A descending trip starts at the top stop, an
+// ascending one at the bottom (trip_distance_m below it).
+double hanging_length_m(const HoistParameters& hoist, const TripProfile& trip,
+                        double position_m);
+
+}  // namespace catenary::model

@@ -1,0 +1,114 @@
+#include "catenary/model/simulation.h"
+
+#include <cmath>
+#include <limits>
+
+#include "catenary/model/spectrum_peak.h"
+#include "catenary/model/tension.h"
+
+namespace catenary::model {
+
+std::string SimulationSettings::validate() const {
+  if (mode_count < 1 || mode_count > 256) return "mode count must be 1..256";
+  if (!(time_step_s > 0) || !std::isfinite(time_step_s)) return "time step must be > 0 s";
+  if (!(damping_ratio >= 0) || damping_ratio >= 1) return "damping ratio must be in [0, 1)";
+  if (!(output_position >= 0 && output_position <= 1)) return "output position must be in [0, 1] of L";
+  return {};
+}
+
+SimulationResult simulate_trip(const CatenaryCase& c, const SimulationSettings& st) {
+  SimulationResult result;
+  if (std::string why = st.validate(); !why.empty()) {
+    result.message = why;
+    return result;
+  }
+  const HoistParameters& h = c.hoist;
+  const double radius = h.wheel_radius_m;
+  const double length = h.catenary_length_m;
+  const double x_out = st.output_position * length;
+
+  // State of the span at time t: kinematics -> tension (Eqs. 2-4) and groove motion (Eq. 6).
+  struct Instant {
+    SpanState span;
+    GrooveMotion e1, e2;
+  };
+  auto instant_at = [&](double t) {
+    const KinematicState k = c.speed.at(t);
+    const double up_accel = -k.accel_m_per_s2;  // c > 0: descending, so a_up = -dc/dt
+    const double tension =
+        c.imbalance * mean_rope_tension_n(h, c.payload_kg, hanging_length_m(h, c.trip, k.position_m),
+                                          up_accel);
+    const double theta = k.position_m / radius;
+    const double rate = k.speed_m_per_s / radius;
+    const double accel = k.accel_m_per_s2 / radius;
+    return Instant{{k.speed_m_per_s, k.accel_m_per_s2, tension}, c.drum.at(theta, rate, accel),
+                   c.sheave.at(theta, rate, accel)};
+  };
+
+  const GalerkinBasis basis(st.mode_count, length, h.main_rope_density_kg_per_m);
+  NewmarkIntegrator integrator(basis, st.time_step_s, st.damping_ratio);
+  integrator.set_output_position(x_out);
+
+  const double t0 = c.speed.start_s();
+  const long steps = std::lround(c.speed.duration_s() / st.time_step_s);
+  result.steady_interval = c.speed.longest_steady_interval(st.steady_accel_tolerance_m_per_s2);
+  std::vector<double> steady_y;
+  result.min_tension_n = std::numeric_limits<double>::infinity();
+  result.max_tension_n = -std::numeric_limits<double>::infinity();
+  if (st.record_series) {
+    for (auto* v : {&result.series.t_s, &result.series.speed_m_per_s, &result.series.tension_n,
+                    &result.series.e1_m, &result.series.e2_m, &result.series.y_m})
+      v->reserve(static_cast<size_t>(steps + 1));
+  }
+
+  auto observe = [&](double t, const Instant& in) {
+    const double w = x_out / length;
+    const double y = integrator.modal_displacement_at_output_m() +
+                     in.e1.displacement_m * (1 - w) + in.e2.displacement_m * w;
+    if (!std::isfinite(y)) return false;
+    if (std::abs(y) > result.max_abs_displacement_m) {
+      result.max_abs_displacement_m = std::abs(y);
+      result.time_of_max_s = t;
+    }
+    result.min_tension_n = std::min(result.min_tension_n, in.span.tension_n);
+    result.max_tension_n = std::max(result.max_tension_n, in.span.tension_n);
+    if (result.steady_interval && t >= result.steady_interval->start_s &&
+        t <= result.steady_interval->end_s)
+      steady_y.push_back(y);
+    if (st.record_series) {
+      result.series.t_s.push_back(t);
+      result.series.speed_m_per_s.push_back(in.span.speed_m_per_s);
+      result.series.tension_n.push_back(in.span.tension_n);
+      result.series.e1_m.push_back(in.e1.displacement_m);
+      result.series.e2_m.push_back(in.e2.displacement_m);
+      result.series.y_m.push_back(y);
+    }
+    return true;
+  };
+
+  Instant in = instant_at(t0);
+  if (!(in.span.tension_n > 0)) {
+    result.message = "rope tension is not positive at the start of the trip";
+    return result;
+  }
+  integrator.start(in.span, in.e1, in.e2);
+  observe(t0, in);
+  for (long k = 1; k <= steps; ++k) {
+    const double t = t0 + double(k) * st.time_step_s;
+    in = instant_at(t);
+    integrator.step(in.span, in.e1, in.e2);
+    if (!observe(t, in)) {
+      result.message = "the response diverged at t = " + std::to_string(t) + " s";
+      result.solver = integrator.stats();
+      return result;
+    }
+  }
+  result.solver = integrator.stats();
+  if (steady_y.size() >= 8) {
+    result.dominant_frequency_hz = dominant_frequency_hz(steady_y, st.time_step_s);
+  }
+  result.ok = true;
+  return result;
+}
+
+}  // namespace catenary::model

@@ -1,0 +1,49 @@
+#include "catenary/model/spectrum_peak.h"
+
+#include <unsupported/Eigen/FFT>
+#include <cmath>
+#include <complex>
+#include <numbers>
+#include <numeric>
+
+namespace catenary::model {
+
+std::optional<double> dominant_frequency_hz(const std::vector<double>& x, double dt,
+                                            double min_hz) {
+  const size_t n = x.size();
+  if (n < 8 || !(dt > 0)) return std::nullopt;
+  const double mean = std::accumulate(x.begin(), x.end(), 0.0) / double(n);
+  size_t padded = 1;
+  while (padded < 4 * n) padded <<= 1;  // zero padding: 4x finer bins than the record
+  std::vector<double> w(padded, 0.0);
+  for (size_t i = 0; i < n; ++i) {
+    const double hann = 0.5 - 0.5 * std::cos(2 * std::numbers::pi * double(i) / double(n - 1));
+    w[i] = (x[i] - mean) * hann;
+  }
+  Eigen::FFT<double> fft;
+  std::vector<std::complex<double>> spectrum;
+  fft.fwd(spectrum, w);
+  const double df = 1.0 / (double(padded) * dt);
+  const size_t first = std::max<size_t>(1, static_cast<size_t>(std::ceil(min_hz / df)));
+  size_t best = 0;
+  double best_mag = 0;
+  for (size_t k = first; k + 1 < padded / 2; ++k) {
+    const double mag = std::abs(spectrum[k]);
+    if (mag > best_mag) {
+      best_mag = mag;
+      best = k;
+    }
+  }
+  if (best == 0 || best_mag == 0) return std::nullopt;
+  double offset = 0;
+  if (best > first) {
+    const double lm = std::log(std::abs(spectrum[best - 1]) + 1e-300);
+    const double l0 = std::log(best_mag);
+    const double lp = std::log(std::abs(spectrum[best + 1]) + 1e-300);
+    const double denom = lm - 2 * l0 + lp;
+    if (denom < 0) offset = 0.5 * (lm - lp) / denom;
+  }
+  return (double(best) + offset) * df;
+}
+
+}  // namespace catenary::model

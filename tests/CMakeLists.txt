@@ -1,0 +1,42 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One executable per area; each test case is registered with CTest on its own.
+function(catenary_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main catenary_warnings)
+  target_compile_definitions(${name} PRIVATE
+    CATENARY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    CATENARY_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+catenary_test(model_tests
+  SOURCES
+    model/excitation_test.cc
+    model/galerkin_test.cc
+    model/natural_frequencies_test.cc
+    model/newmark_test.cc
+    model/paper_test.cc
+    model/resonance_test.cc
+    model/simulation_test.cc
+    model/spectrum_peak_test.cc
+    model/speed_profile_test.cc
+    model/tension_test.cc
+  LIBS catenary::model nlohmann_json::nlohmann_json)
+
+catenary_test(config_tests
+  SOURCES config/hoist_file_test.cc config/json_reader_test.cc
+  LIBS catenary::config)
+
+add_subdirectory(tools)
+foreach(area estimate ingest alarm mqtt service)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
+    add_subdirectory(${area})
+  endif()
+endforeach()
+
+if(CATENARY_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
