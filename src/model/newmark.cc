@@ -1,5 +1,6 @@
 #include "catenary/model/newmark.h"
 
+#include <Eigen/LU>
 #include <Eigen/SVD>
 #include <cassert>
 #include <cmath>
@@ -19,205 +20,274 @@ constexpr double kMaxKappa = 0.5;
 constexpr int kMaxSweeps = 60;
 }  // namespace
 
+// Interface of the per-step arithmetic; SizedKernel fixes the block sizes at compile time
+// for the common mode counts (no heap temporaries, unrolled 8x8 products at N = 16).
+class NewmarkIntegrator::Kernel {
+ public:
+  virtual ~Kernel() = default;
+  virtual void start(const Eigen::VectorXd& q, const Eigen::VectorXd& v, const Eigen::VectorXd& a) = 0;
+  virtual void step(const SpanState& s, const GrooveMotion& e1, const GrooveMotion& e2,
+                    NewmarkStats& stats) = 0;
+  virtual void state(Eigen::VectorXd* q, Eigen::VectorXd* v, Eigen::VectorXd* a) const = 0;
+  virtual void set_output_shape(const Eigen::VectorXd& phi) = 0;
+  virtual double output() const = 0;
+};
+
+template <int kOdd, int kEven>
+class NewmarkIntegrator::SizedKernel final : public NewmarkIntegrator::Kernel {
+  using VecO = Eigen::Matrix<double, kOdd, 1>;
+  using VecE = Eigen::Matrix<double, kEven, 1>;
+  using MatB = Eigen::Matrix<double, kOdd, kEven>;
+  using Dense = Eigen::MatrixXd;
+
+ public:
+  SizedKernel(const GalerkinBasis& basis, double dt, double zeta)
+      : dt_(dt),
+        zeta_(zeta),
+        no_((basis.mode_count() + 1) / 2),
+        ne_(basis.mode_count() / 2),
+        m_(basis.modal_mass_kg()),
+        rho_(basis.density_kg_per_m()),
+        length_(basis.length_m()) {
+    const Dense& g = basis.gyroscopic();
+    b_.resize(no_, ne_);
+    for (int a = 0; a < no_; ++a)
+      for (int b = 0; b < ne_; ++b) b_(a, b) = g(2 * a, 2 * b + 1);  // modes 2a+1, 2b+2
+    b_t_ = b_.transpose();
+    b_norm_ = ne_ > 0 ? Eigen::JacobiSVD<Dense>(Dense(b_)).singularValues()(0) : 0.0;
+    using std::numbers::pi;
+    auto fill = [](auto& v, int count, int first, auto fn) {
+      v.resize(count);
+      for (int k = 0; k < count; ++k) v(k) = fn(first + 2 * k);
+    };
+    fill(j2_o_, no_, 1, [&](int j) { return (j * pi) * (j * pi) / (2 * length_); });
+    fill(j2_e_, ne_, 2, [&](int j) { return (j * pi) * (j * pi) / (2 * length_); });
+    fill(j_o_, no_, 1, [](int j) { return double(j); });
+    fill(j_e_, ne_, 2, [](int j) { return double(j); });
+    fill(inv_jpi_o_, no_, 1, [](int j) { return 1.0 / (j * pi); });
+    fill(inv_jpi_e_, ne_, 2, [](int j) { return 1.0 / (j * pi); });
+    for (VecO* v : {&q_o_, &v_o_, &a_o_, &d_o_, &cd_o_, &r_o_, &x_o_, &shape_o_}) v->setZero(no_);
+    for (VecE* v : {&q_e_, &v_e_, &a_e_, &d_e_, &cd_e_, &r_e_, &x_e_, &shape_e_}) v->setZero(ne_);
+  }
+
+  void start(const Eigen::VectorXd& q, const Eigen::VectorXd& v, const Eigen::VectorXd& a) override {
+    for (int k = 0; k < no_; ++k) {
+      q_o_(k) = q(2 * k);
+      v_o_(k) = v(2 * k);
+      a_o_(k) = a(2 * k);
+    }
+    for (int k = 0; k < ne_; ++k) {
+      q_e_(k) = q(2 * k + 1);
+      v_e_(k) = v(2 * k + 1);
+      a_e_(k) = a(2 * k + 1);
+    }
+  }
+
+  void state(Eigen::VectorXd* q, Eigen::VectorXd* v, Eigen::VectorXd* a) const override {
+    auto merge = [&](Eigen::VectorXd* out, const VecO& o, const VecE& e) {
+      if (!out) return;
+      out->resize(no_ + ne_);
+      for (int k = 0; k < no_; ++k) (*out)(2 * k) = o(k);
+      for (int k = 0; k < ne_; ++k) (*out)(2 * k + 1) = e(k);
+    };
+    merge(q, q_o_, q_e_);
+    merge(v, v_o_, v_e_);
+    merge(a, a_o_, a_e_);
+  }
+
+  void set_output_shape(const Eigen::VectorXd& phi) override {
+    for (int a = 0; a < no_; ++a) shape_o_(a) = phi(2 * a);
+    for (int b = 0; b < ne_; ++b) shape_e_(b) = phi(2 * b + 1);
+  }
+
+  double output() const override { return shape_o_.dot(q_o_) + shape_e_.dot(q_e_); }
+
+  void step(const SpanState& s, const GrooveMotion& e1, const GrooveMotion& e2,
+            NewmarkStats& stats) override {
+    constexpr double a3 = 1.0 / (2 * kBeta) - 1.0;  // = 1
+    constexpr double a4 = kGamma / kBeta - 1.0;     // = 1
+    // a5 = dt (gamma/(2 beta) - 1) is zero for average acceleration.
+    const double a0 = 1.0 / (kBeta * dt_ * dt_);
+    const double a1 = kGamma / (kBeta * dt_);
+    const double a2 = 1.0 / (kBeta * dt_);
+    const double c = s.speed_m_per_s;
+
+    // K_eff = D + s G:  D_j = (P - rho c^2)(j pi)^2/(2L) + a1 c_j + a0 M,  s = rho c' + a1 2 rho c.
+    const double net = s.tension_n - rho_ * c * c;
+    d_o_ = net * j2_o_;
+    d_e_ = net * j2_e_;
+    if (zeta_ > 0) {
+      const double w1 = exact_circular_frequency_rad_per_s(1, s.tension_n, c, rho_, length_);
+      const double damp = 2.0 * zeta_ * w1 * m_;  // c_j = 2 zeta (j w1) M_jj
+      cd_o_ = damp * j_o_;
+      cd_e_ = damp * j_e_;
+      d_o_ += a1 * cd_o_;
+      d_e_ += a1 * cd_e_;
+    }
+    d_o_.array() += a0 * m_;
+    d_e_.array() += a0 * m_;
+    s_ = rho_ * s.accel_m_per_s2 + a1 * 2.0 * rho_ * c;
+    // D is monotone in j (stiffness and damping both grow with j), so its extremes are the
+    // first and last modes.
+    double d_min = std::min(d_o_(0), d_o_(no_ - 1));
+    if (ne_ > 0) d_min = std::min({d_min, d_e_(0), d_e_(ne_ - 1)});
+    kappa_ = d_min > 0 ? std::abs(s_) * b_norm_ / d_min : std::numeric_limits<double>::infinity();
+
+    // F (see GalerkinBasis::force): odd i have (-1)^i = -1, even i +1.
+    const double rl = rho_ * length_;
+    const double moving = 2 * c * (e2.velocity_m_per_s - e1.velocity_m_per_s) +
+                          s.accel_m_per_s2 * (e2.displacement_m - e1.displacement_m);
+    const double f_odd = -rl * (e1.accel_m_per_s2 + e2.accel_m_per_s2) - 2.0 * rho_ * moving;
+    const double f_even = -rl * (e1.accel_m_per_s2 - e2.accel_m_per_s2);
+
+    // r = F + M (a0 q + a2 q' + a3 q'') + C u,  u = a1 q + a4 q',  C = 2 rho c G + diag(c_j).
+    // r_o_, r_e_ hold all but the G part; solve() folds cg G u into its products with B.
+    cg_ = 2.0 * rho_ * c;
+    u_o_ = a1 * q_o_ + a4 * v_o_;
+    u_e_ = a1 * q_e_ + a4 * v_e_;
+    r_o_ = f_odd * inv_jpi_o_ + m_ * (a0 * q_o_ + a2 * v_o_ + a3 * a_o_);
+    r_e_ = f_even * inv_jpi_e_ + m_ * (a0 * q_e_ + a2 * v_e_ + a3 * a_e_);
+    if (zeta_ > 0) {
+      r_o_ += cd_o_.cwiseProduct(u_o_);
+      r_e_ += cd_e_.cwiseProduct(u_e_);
+    }
+
+    // Predictor q + dt q' + dt^2/2 q'' starts the sweeps.
+    x_e_ = q_e_ + dt_ * v_e_ + (0.5 * dt_ * dt_) * a_e_;
+    solve(s, stats);
+
+    // q''+ = a0 (q+ - q) - a2 q' - a3 q'';  q'+ = q' + dt ((1 - gamma) q'' + gamma q''+)
+    u_o_ = a0 * (x_o_ - q_o_) - a2 * v_o_ - a3 * a_o_;  // u now holds the new q''
+    u_e_ = a0 * (x_e_ - q_e_) - a2 * v_e_ - a3 * a_e_;
+    v_o_ += dt_ * ((1 - kGamma) * a_o_ + kGamma * u_o_);
+    v_e_ += dt_ * ((1 - kGamma) * a_e_ + kGamma * u_e_);
+    a_o_ = u_o_;
+    a_e_ = u_e_;
+    q_o_ = x_o_;
+    q_e_ = x_e_;
+    ++stats.steps;
+  }
+
+ private:
+  // x = K_eff^-1 r by red-black sweeps. With r = r' + cg G u (r' in r_o_, r_e_):
+  //   x_o = D_o^-1 (r'_o + B (cg u_e - s x_e)),  x_e = D_e^-1 (r'_e + B^T (s x_o - cg u_o)),
+  // one product with B or B^T per half-sweep. Each sweep contracts the error by kappa^2;
+  // iteration stops on the a-posteriori bound kappa^2/(1 - kappa^2) |x_o - x_o,prev|.
+  void solve(const SpanState& s, NewmarkStats& stats) {
+    if (!(kappa_ < kMaxKappa)) {
+      dense_solve(s, stats);
+      return;
+    }
+    if (ne_ == 0) {
+      x_o_ = r_o_.cwiseQuotient(d_o_);
+      ++stats.sweeps;
+      return;
+    }
+    const double k2 = kappa_ * kappa_;
+    const double bound = k2 / (1.0 - k2);
+    tmp_e_ = cg_ * u_e_ - s_ * x_e_;
+    x_o_ = (r_o_ + b_.lazyProduct(tmp_e_)).cwiseQuotient(d_o_);
+    for (int sweep = 0; sweep < kMaxSweeps; ++sweep) {
+      tmp_o_ = s_ * x_o_ - cg_ * u_o_;
+      x_e_ = (r_e_ + b_t_.lazyProduct(tmp_o_)).cwiseQuotient(d_e_);
+      tmp_e_ = cg_ * u_e_ - s_ * x_e_;
+      prev_o_ = x_o_;
+      x_o_ = (r_o_ + b_.lazyProduct(tmp_e_)).cwiseQuotient(d_o_);
+      ++stats.sweeps;
+      const double change2 = (x_o_ - prev_o_).squaredNorm();
+      if (bound * bound * change2 <= kSolveTolerance * kSolveTolerance * x_o_.squaredNorm()) return;
+    }
+    dense_solve(s, stats);  // not reached for kappa < 0.5; kept as a guarantee
+  }
+
+  void dense_solve(const SpanState& s, NewmarkStats& stats) {
+    const int n = no_ + ne_;
+    if (!lu_valid_ || s.speed_m_per_s != lu_state_.speed_m_per_s ||
+        s.accel_m_per_s2 != lu_state_.accel_m_per_s2 || s.tension_n != lu_state_.tension_n) {
+      Dense k = Dense::Zero(n, n);
+      k.diagonal().head(no_) = d_o_;
+      k.diagonal().tail(ne_) = d_e_;
+      k.topRightCorner(no_, ne_) = s_ * b_;
+      k.bottomLeftCorner(ne_, no_) = -s_ * b_.transpose();
+      lu_.compute(k);
+      lu_state_ = s;
+      lu_valid_ = true;
+      ++stats.factorisations;
+    }
+    Eigen::VectorXd r(n);
+    r << r_o_ + cg_ * (b_ * u_e_), r_e_ - cg_ * (b_t_ * u_o_);
+    const Eigen::VectorXd x = lu_.solve(r);
+    x_o_ = x.head(no_);
+    x_e_ = x.tail(ne_);
+    ++stats.dense_solves;
+  }
+
+  double dt_, zeta_;
+  int no_, ne_;      // numbers of odd and even modes
+  double m_, rho_, length_;
+  MatB b_;           // G restricted to (odd rows, even columns)
+  Eigen::Matrix<double, kEven, kOdd> b_t_;
+  double b_norm_;    // ||B||_2
+  VecO j2_o_, j_o_, inv_jpi_o_, shape_o_;
+  VecE j2_e_, j_e_, inv_jpi_e_, shape_e_;
+  VecO q_o_, v_o_, a_o_, d_o_, cd_o_, r_o_, u_o_, x_o_, tmp_o_, prev_o_;
+  VecE q_e_, v_e_, a_e_, d_e_, cd_e_, r_e_, u_e_, x_e_, tmp_e_;
+  double s_ = 0, cg_ = 0, kappa_ = 0;
+  Eigen::PartialPivLU<Dense> lu_;
+  SpanState lu_state_{};
+  bool lu_valid_ = false;
+};
+
 NewmarkIntegrator::NewmarkIntegrator(const GalerkinBasis& basis, double dt, double zeta)
-    : basis_(basis),
-      dt_(dt),
-      zeta_(zeta),
-      no_((basis.mode_count() + 1) / 2),
-      ne_(basis.mode_count() / 2),
-      m_(basis.modal_mass_kg()),
-      rho_(basis.density_kg_per_m()) {
-  assert(dt_ > 0 && zeta_ >= 0);
-  const Mat& g = basis.gyroscopic();
-  b_.resize(no_, ne_);
-  for (int a = 0; a < no_; ++a)
-    for (int b = 0; b < ne_; ++b) b_(a, b) = g(2 * a, 2 * b + 1);  // modes 2a+1, 2b+2
-  b_norm_ = ne_ > 0 ? Eigen::JacobiSVD<Mat>(b_).singularValues()(0) : 0.0;
-
-  auto fill = [&](Vec& v, int count, int first, auto fn) {
-    v.resize(count);
-    for (int k = 0; k < count; ++k) v(k) = fn(first + 2 * k);
-  };
-  const double len = basis.length_m();
-  using std::numbers::pi;
-  fill(j2_o_, no_, 1, [&](int j) { return (j * pi) * (j * pi) / (2 * len); });
-  fill(j2_e_, ne_, 2, [&](int j) { return (j * pi) * (j * pi) / (2 * len); });
-  fill(j_o_, no_, 1, [](int j) { return double(j); });
-  fill(j_e_, ne_, 2, [](int j) { return double(j); });
-  fill(inv_jpi_o_, no_, 1, [](int j) { return 1.0 / (j * pi); });
-  fill(inv_jpi_e_, ne_, 2, [](int j) { return 1.0 / (j * pi); });
-  for (Vec* v : {&q_o_, &v_o_, &a_o_, &d_o_, &cd_o_, &f_o_, &r_o_, &u_o_, &x_o_})
-    v->setZero(no_);
-  for (Vec* v : {&q_e_, &v_e_, &a_e_, &d_e_, &cd_e_, &f_e_, &r_e_, &u_e_, &x_e_, &prev_})
-    v->setZero(ne_);
-  prev_.setZero(no_);
-  set_output_position(0.5 * len);
+    : basis_(basis), dt_(dt), damping_ratio_(zeta) {
+  assert(dt_ > 0 && zeta >= 0);
+  switch (basis.mode_count()) {
+    case 16: kernel_ = std::make_unique<SizedKernel<8, 8>>(basis, dt, zeta); break;
+    case 8: kernel_ = std::make_unique<SizedKernel<4, 4>>(basis, dt, zeta); break;
+    case 32: kernel_ = std::make_unique<SizedKernel<16, 16>>(basis, dt, zeta); break;
+    default:
+      kernel_ = std::make_unique<SizedKernel<Eigen::Dynamic, Eigen::Dynamic>>(basis, dt, zeta);
+  }
+  set_output_position(0.5 * basis.length_m());
 }
 
-void NewmarkIntegrator::set_output_position(double x) {
-  const Vec phi = basis_.shape_at(x);
-  shape_o_.resize(no_);
-  shape_e_.resize(ne_);
-  for (int a = 0; a < no_; ++a) shape_o_(a) = phi(2 * a);
-  for (int b = 0; b < ne_; ++b) shape_e_(b) = phi(2 * b + 1);
-}
+NewmarkIntegrator::~NewmarkIntegrator() = default;
 
-double NewmarkIntegrator::modal_displacement_at_output_m() const {
-  return shape_o_.dot(q_o_) + shape_e_.dot(q_e_);
-}
-
-void NewmarkIntegrator::assemble(const SpanState& s) {
-  const double a0 = 1.0 / (kBeta * dt_ * dt_);
-  const double a1 = kGamma / (kBeta * dt_);
-  const double c = s.speed_m_per_s;
-  const double w1 = exact_circular_frequency_rad_per_s(1, s.tension_n, c, rho_,
-                                                       basis_.length_m());
-  const double damp = 2.0 * zeta_ * w1 * m_;  // c_j = 2 zeta (j w1) M_jj
-  cd_o_ = damp * j_o_;
-  cd_e_ = damp * j_e_;
-  const double net = s.tension_n - rho_ * c * c;
-  d_o_ = net * j2_o_ + a1 * cd_o_;
-  d_o_.array() += a0 * m_;
-  d_e_ = net * j2_e_ + a1 * cd_e_;
-  d_e_.array() += a0 * m_;
-  s_ = rho_ * s.accel_m_per_s2 + a1 * 2.0 * rho_ * c;
-  double d_min = d_o_.minCoeff();
-  if (ne_ > 0) d_min = std::min(d_min, d_e_.minCoeff());
-  kappa_ = d_min > 0 ? std::abs(s_) * b_norm_ / d_min : std::numeric_limits<double>::infinity();
-}
-
-void NewmarkIntegrator::force_split(const SpanState& s, const GrooveMotion& e1,
-                                    const GrooveMotion& e2) {
-  // Odd i: (-1)^i = -1; even i: +1 (see GalerkinBasis::force).
-  const double rl = rho_ * basis_.length_m();
-  const double moving = 2 * s.speed_m_per_s * (e2.velocity_m_per_s - e1.velocity_m_per_s) +
-                        s.accel_m_per_s2 * (e2.displacement_m - e1.displacement_m);
-  f_o_ = (-rl * (e1.accel_m_per_s2 + e2.accel_m_per_s2) - 2.0 * rho_ * moving) * inv_jpi_o_;
-  f_e_ = (-rl * (e1.accel_m_per_s2 - e2.accel_m_per_s2)) * inv_jpi_e_;
-}
-
-void NewmarkIntegrator::start(const SpanState& s, const GrooveMotion& e1,
-                              const GrooveMotion& e2, const Eigen::VectorXd& q0,
-                              const Eigen::VectorXd& v0) {
+void NewmarkIntegrator::start(const SpanState& s, const GrooveMotion& e1, const GrooveMotion& e2,
+                              const Eigen::VectorXd& q0, const Eigen::VectorXd& v0) {
   const int n = basis_.mode_count();
-  const Vec q = q0.size() == n ? q0 : Vec::Zero(n);
-  const Vec v = v0.size() == n ? v0 : Vec::Zero(n);
-  const Vec a = (basis_.force(s, e1, e2) - basis_.damping(s, zeta_) * v -
-                 basis_.stiffness(s) * q) / m_;
-  for (int k = 0; k < no_; ++k) {
-    q_o_(k) = q(2 * k);
-    v_o_(k) = v(2 * k);
-    a_o_(k) = a(2 * k);
-  }
-  for (int k = 0; k < ne_; ++k) {
-    q_e_(k) = q(2 * k + 1);
-    v_e_(k) = v(2 * k + 1);
-    a_e_(k) = a(2 * k + 1);
-  }
+  const Eigen::VectorXd q = q0.size() == n ? q0 : Eigen::VectorXd::Zero(n);
+  const Eigen::VectorXd v = v0.size() == n ? v0 : Eigen::VectorXd::Zero(n);
+  // q'' = M^-1 (F - C q' - K q) at the starting instant.
+  const Eigen::VectorXd a = (basis_.force(s, e1, e2) - basis_.damping(s, damping_ratio_) * v -
+                             basis_.stiffness(s) * q) / basis_.modal_mass_kg();
+  kernel_->start(q, v, a);
   stats_ = {};
 }
 
 void NewmarkIntegrator::step(const SpanState& s, const GrooveMotion& e1, const GrooveMotion& e2) {
-  const double a0 = 1.0 / (kBeta * dt_ * dt_);
-  const double a1 = kGamma / (kBeta * dt_);
-  const double a2 = 1.0 / (kBeta * dt_);
-  const double a3 = 1.0 / (2 * kBeta) - 1.0;
-  const double a4 = kGamma / kBeta - 1.0;
-  // a5 = dt (gamma/(2 beta) - 1) is zero for average acceleration.
-
-  assemble(s);
-  force_split(s, e1, e2);
-  u_o_ = a1 * q_o_ + a4 * v_o_;
-  u_e_ = a1 * q_e_ + a4 * v_e_;
-  const double cg = 2.0 * rho_ * s.speed_m_per_s;  // C = 2 rho c G + diag(c_j)
-  r_o_ = f_o_ + m_ * (a0 * q_o_ + a2 * v_o_ + a3 * a_o_) + cd_o_.cwiseProduct(u_o_);
-  r_e_ = f_e_ + m_ * (a0 * q_e_ + a2 * v_e_ + a3 * a_e_) + cd_e_.cwiseProduct(u_e_);
-  if (ne_ > 0 && cg != 0.0) {
-    r_o_.noalias() += cg * (b_ * u_e_);
-    r_e_.noalias() -= cg * (b_.transpose() * u_o_);
-  }
-
-  // Predictor q + dt q' + dt^2/2 q'' as the starting guess.
-  x_e_ = q_e_ + dt_ * v_e_ + (0.5 * dt_ * dt_) * a_e_;
-  solve(s);
-
-  // q''+ = a0 (q+ - q) - a2 q' - a3 q'';  q'+ = q' + dt ((1 - gamma) q'' + gamma q''+)
-  u_o_ = a0 * (x_o_ - q_o_) - a2 * v_o_ - a3 * a_o_;  // u reused as the new q''
-  u_e_ = a0 * (x_e_ - q_e_) - a2 * v_e_ - a3 * a_e_;
-  v_o_ += dt_ * ((1 - kGamma) * a_o_ + kGamma * u_o_);
-  v_e_ += dt_ * ((1 - kGamma) * a_e_ + kGamma * u_e_);
-  a_o_.swap(u_o_);
-  a_e_.swap(u_e_);
-  q_o_.swap(x_o_);
-  q_e_.swap(x_e_);
-  ++stats_.steps;
+  kernel_->step(s, e1, e2, stats_);
 }
 
-void NewmarkIntegrator::solve(const SpanState& s) {
-  if (!(kappa_ < kMaxKappa)) {
-    dense_solve(s);
-    return;
-  }
-  // x_o = D_o^-1 (r_o - s B x_e);  x_e = D_e^-1 (r_e + s B^T x_o)
-  const double k2 = kappa_ * kappa_;
-  const double bound = k2 / (1.0 - k2);
-  x_o_ = (r_o_ - s_ * (b_ * x_e_)).cwiseQuotient(d_o_);
-  if (ne_ == 0 || s_ == 0.0) {
-    x_e_ = r_e_.cwiseQuotient(d_e_);
-    ++stats_.sweeps;
-    return;
-  }
-  for (int sweep = 0; sweep < kMaxSweeps; ++sweep) {
-    x_e_ = (r_e_ + s_ * (b_.transpose() * x_o_)).cwiseQuotient(d_e_);
-    prev_ = x_o_;
-    x_o_ = (r_o_ - s_ * (b_ * x_e_)).cwiseQuotient(d_o_);
-    ++stats_.sweeps;
-    const double change = (x_o_ - prev_).norm();
-    if (bound * change <= kSolveTolerance * x_o_.norm() || change == 0.0) return;
-  }
-  dense_solve(s);  // not reached for kappa < 0.5; kept as a guarantee
-}
+void NewmarkIntegrator::set_output_position(double x) { kernel_->set_output_shape(basis_.shape_at(x)); }
 
-void NewmarkIntegrator::dense_solve(const SpanState& s) {
-  const int n = no_ + ne_;
-  if (!lu_valid_ || s.speed_m_per_s != lu_state_.speed_m_per_s ||
-      s.accel_m_per_s2 != lu_state_.accel_m_per_s2 || s.tension_n != lu_state_.tension_n) {
-    Mat k = Mat::Zero(n, n);
-    k.diagonal().head(no_) = d_o_;
-    k.diagonal().tail(ne_) = d_e_;
-    k.topRightCorner(no_, ne_) = s_ * b_;
-    k.bottomLeftCorner(ne_, no_) = -s_ * b_.transpose();
-    lu_.compute(k);
-    lu_state_ = s;
-    lu_valid_ = true;
-    ++stats_.factorisations;
-  }
-  Vec r(n);
-  r << r_o_, r_e_;
-  const Vec x = lu_.solve(r);
-  x_o_ = x.head(no_);
-  x_e_ = x.tail(ne_);
-  ++stats_.dense_solves;
-}
+double NewmarkIntegrator::modal_displacement_at_output_m() const { return kernel_->output(); }
 
 Eigen::VectorXd NewmarkIntegrator::displacement() const {
-  Vec q(no_ + ne_);
-  for (int k = 0; k < no_; ++k) q(2 * k) = q_o_(k);
-  for (int k = 0; k < ne_; ++k) q(2 * k + 1) = q_e_(k);
+  Eigen::VectorXd q;
+  kernel_->state(&q, nullptr, nullptr);
   return q;
 }
 
 Eigen::VectorXd NewmarkIntegrator::velocity() const {
-  Vec v(no_ + ne_);
-  for (int k = 0; k < no_; ++k) v(2 * k) = v_o_(k);
-  for (int k = 0; k < ne_; ++k) v(2 * k + 1) = v_e_(k);
+  Eigen::VectorXd v;
+  kernel_->state(nullptr, &v, nullptr);
   return v;
 }
 
 Eigen::VectorXd NewmarkIntegrator::acceleration() const {
-  Vec a(no_ + ne_);
-  for (int k = 0; k < no_; ++k) a(2 * k) = a_o_(k);
-  for (int k = 0; k < ne_; ++k) a(2 * k + 1) = a_e_(k);
+  Eigen::VectorXd a;
+  kernel_->state(nullptr, nullptr, &a);
   return a;
 }
 

@@ -1,5 +1,6 @@
 #include "catenary/model/simulation.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -38,11 +39,11 @@ SimulationResult simulate_trip(const CatenaryCase& c, const SimulationSettings& 
     const double tension =
         c.imbalance * mean_rope_tension_n(h, c.payload_kg, hanging_length_m(h, c.trip, k.position_m),
                                           up_accel);
-    const double theta = k.position_m / radius;
-    const double rate = k.speed_m_per_s / radius;
-    const double accel = k.accel_m_per_s2 / radius;
-    return Instant{{k.speed_m_per_s, k.accel_m_per_s2, tension}, c.drum.at(theta, rate, accel),
-                   c.sheave.at(theta, rate, accel)};
+    // Drum and sheaves share the radius R, so one angle serves both grooves.
+    const WheelAngle angle = WheelAngle::of(k.position_m / radius, k.speed_m_per_s / radius,
+                                            k.accel_m_per_s2 / radius);
+    return Instant{{k.speed_m_per_s, k.accel_m_per_s2, tension}, c.drum.at(angle),
+                   c.sheave.at(angle)};
   };
 
   const GalerkinBasis basis(st.mode_count, length, h.main_rope_density_kg_per_m);
@@ -104,8 +105,16 @@ SimulationResult simulate_trip(const CatenaryCase& c, const SimulationSettings& 
     }
   }
   result.solver = integrator.stats();
+  // The response holds nothing above the highest mode kept (~25 Hz at N = 16 here), so the
+  // spectrum is taken at >= 100 Hz (every stride-th sample) rather than at 1/dt.
+  const size_t stride = std::max<size_t>(1, static_cast<size_t>(0.01 / st.time_step_s));
+  if (stride > 1) {
+    size_t kept = 0;
+    for (size_t i = 0; i < steady_y.size(); i += stride) steady_y[kept++] = steady_y[i];
+    steady_y.resize(kept);
+  }
   if (steady_y.size() >= 8) {
-    result.dominant_frequency_hz = dominant_frequency_hz(steady_y, st.time_step_s);
+    result.dominant_frequency_hz = dominant_frequency_hz(steady_y, st.time_step_s * double(stride));
   }
   result.ok = true;
   return result;

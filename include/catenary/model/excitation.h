@@ -19,6 +19,16 @@ struct GrooveMotion {
   double accel_m_per_s2 = 0;
 };
 
+// The wheel's rotation angle and its rates at one instant, with sin and cos of the angle
+// computed once for every groove on wheels of the same radius.
+struct WheelAngle {
+  double theta_rad = 0;
+  double rate_rad_per_s = 0;      // theta' = c / R
+  double accel_rad_per_s2 = 0;    // theta'' = c' / R
+  double sin_theta = 0, cos_theta = 1;
+  static WheelAngle of(double theta_rad, double rate_rad_per_s, double accel_rad_per_s2);
+};
+
 // e(t) = sum_n a_n sin(n theta + phi_n), with theta(t) = s(t)/R:
 //   de/dt   = sum a_n n theta' cos(.)
 //   d2e/dt2 = sum a_n (n theta'' cos(.) - (n theta')^2 sin(.)),  theta' = c/R, theta'' = c'/R
@@ -27,8 +37,11 @@ class GrooveExcitation {
   GrooveExcitation() = default;
   explicit GrooveExcitation(std::vector<Harmonic> harmonics);
 
+  GrooveMotion at(const WheelAngle& angle) const;
   GrooveMotion at(double theta_rad, double theta_rate_rad_per_s,
-                  double theta_accel_rad_per_s2) const;
+                  double theta_accel_rad_per_s2) const {
+    return at(WheelAngle::of(theta_rad, theta_rate_rad_per_s, theta_accel_rad_per_s2));
+  }
 
   const std::vector<Harmonic>& harmonics() const { return harmonics_; }
   bool empty() const { return harmonics_.empty(); }
@@ -36,6 +49,7 @@ class GrooveExcitation {
 
  private:
   std::vector<Harmonic> harmonics_;
+  std::vector<double> sin_phase_, cos_phase_;
   int max_order_ = 0;
 };
 

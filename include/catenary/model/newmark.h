@@ -17,7 +17,7 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <Eigen/LU>
+#include <memory>
 
 #include "catenary/model/galerkin.h"
 
@@ -33,6 +33,9 @@ struct NewmarkStats {
 class NewmarkIntegrator {
  public:
   NewmarkIntegrator(const GalerkinBasis& basis, double time_step_s, double damping_ratio);
+  ~NewmarkIntegrator();
+  NewmarkIntegrator(const NewmarkIntegrator&) = delete;
+  NewmarkIntegrator& operator=(const NewmarkIntegrator&) = delete;
 
   // Sets q and q' (natural ordering, size N; empty means zero) and q'' from the equation of
   // motion at the starting instant: q'' = M^-1 (F - C q' - K q).
@@ -55,39 +58,14 @@ class NewmarkIntegrator {
   const NewmarkStats& stats() const { return stats_; }
 
  private:
-  using Vec = Eigen::VectorXd;
-  using Mat = Eigen::MatrixXd;
-
-  // D (split ordering) and s of K_eff = D + s G at one instant; also the modal damping c_j.
-  void assemble(const SpanState& s);
-  void force_split(const SpanState& s, const GrooveMotion& e1, const GrooveMotion& e2);
-  void solve(const SpanState& s);  // x = K_eff^-1 r, from the predictor in x
-  void dense_solve(const SpanState& s);
+  class Kernel;  // the per-step arithmetic, sized at compile time for common N
+  template <int kOdd, int kEven>
+  class SizedKernel;
 
   const GalerkinBasis& basis_;
   double dt_;
-  double zeta_;
-  int no_, ne_;           // number of odd and of even modes
-  double m_;              // modal mass rho L / 2
-  double rho_;
-  double b_norm_;         // ||B||_2
-  Mat b_;                 // G restricted to (odd rows, even columns)
-  Vec j2_o_, j2_e_;       // (j pi)^2 / (2L)
-  Vec j_o_, j_e_;         // j
-  Vec inv_jpi_o_, inv_jpi_e_;  // 1/(j pi)
-  Vec shape_o_, shape_e_; // sin(j pi x / L) at the output position
-
-  // State, split into odd and even modes.
-  Vec q_o_, q_e_, v_o_, v_e_, a_o_, a_e_;
-  // Work space.
-  Vec d_o_, d_e_, cd_o_, cd_e_, f_o_, f_e_, r_o_, r_e_, u_o_, u_e_, x_o_, x_e_, prev_;
-  double s_ = 0;
-  double kappa_ = 0;
-
-  Eigen::PartialPivLU<Mat> lu_;
-  SpanState lu_state_{-1, -1, -1};
-  bool lu_valid_ = false;
-
+  double damping_ratio_;
+  std::unique_ptr<Kernel> kernel_;
   NewmarkStats stats_;
 };
 
