@@ -1,0 +1,174 @@
+// The MQTT adapter: libmosquitto (MQTT 5) behind one class with its own network thread
+// that reconnects forever with a capped backoff. Design and delivery guarantees: docs/mqtt.md.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "catenary/mqtt/backoff.h"
+
+namespace spdlog {
+class logger;
+}
+
+namespace catenary::mqtt {
+
+struct TlsOptions {
+  bool enabled = false;
+  std::string ca_file;   // PEM CA bundle the broker's certificate must chain to, or
+  std::string ca_dir;    // a c_rehash'ed directory of CA certificates (one of the two)
+  std::string cert_file; // client certificate (PEM), with key_file, or neither
+  std::string key_file;
+  // Turns certificate and host name verification off. Only for a lab; honoured only when
+  // set explicitly and logged as a warning on every connection. Nothing else disables it.
+  bool insecure_skip_verify = false;
+};
+
+// The last will, set before every connect: the broker publishes it when the connection is
+// lost without a DISCONNECT (crash, kill, network loss, keepalive timeout).
+struct Will {
+  std::string topic;    // e.g. "catenary/yaoqiao/main/status"
+  std::string payload;  // e.g. {"state":"offline"}
+  int qos = 1;
+  bool retain = true;
+  std::uint32_t delay_s = 0;  // MQTT 5 will delay: a reconnect within it cancels the will
+};
+
+struct Subscription {
+  std::string filter;  // topic filter, wildcards allowed
+  int qos = 1;
+};
+
+struct Options {
+  std::string host;            // broker host name or address
+  int port = 1883;             // 1..65535 (8883 is the usual TLS port)
+  std::string client_id;       // fixed and unique: the broker keys the session on it
+  int keepalive_s = 30;        // 5..65535; a silent broker is noticed after about 1-2x this
+  int connect_timeout_s = 10;  // no CONNACK this long after an attempt started: retry
+  std::string username;        // empty: anonymous
+  std::string password;        // see read_password_file(); needs a username
+  TlsOptions tls;
+  std::uint32_t session_expiry_s = 3600;  // MQTT 5 session expiry sent on every CONNECT
+  std::optional<Will> will;
+  // When set (and will is set): published retained to will->topic, with will->qos, on
+  // every connection; stop() publishes will->payload there before a clean disconnect.
+  std::string online_payload;
+  BackoffOptions backoff;
+  int max_inflight = 20;                  // outgoing QoS>0 messages in flight, 1..65535
+  std::vector<Subscription> subscriptions;
+  std::size_t max_payload_bytes = 1 << 20;  // larger incoming payloads are dropped, counted
+  std::size_t inbox_capacity = 10000;       // messages waiting for pop_message()
+  int loop_timeout_ms = 100;                // one network-loop iteration waits at most this
+  int stop_timeout_ms = 2000;               // stop() waits this long for "offline" acked
+
+  // True when every option is usable; otherwise false and `error` lists one problem per
+  // line, each naming the option ("port: must be in 1..65535, found 0").
+  bool validate(std::string* error) const;
+};
+
+// One received message, copied out of the library's buffers.
+struct Message {
+  std::string topic;
+  std::string payload;
+  int qos = 0;
+  bool retain = false;
+  std::chrono::system_clock::time_point received;  // for recorded logs
+};
+
+// A received message that was not handed on.
+struct Dropped {
+  std::string topic;
+  std::size_t payload_bytes = 0;
+  std::string reason;  // "payload of 2000 bytes exceeds max_payload_bytes 100", "inbox full"
+};
+
+// The outcome of publish(). A QoS>0 message that is accepted (kSent or kQueued) is kept by
+// the library until the broker acknowledges it, across reconnects, in memory only; its fate
+// is reported once through Handlers::on_delivered(mid, ...). Never publish it again.
+struct PublishResult {
+  enum class Status {
+    kSent,      // handed to the connection
+    kQueued,    // not connected now: queued, sent after the next connect (QoS>0 only)
+    kRejected,  // not accepted (bad topic, too large, QoS 0 while offline, stopped)
+  };
+  Status status = Status::kRejected;
+  int mid = 0;        // message id, valid unless kRejected
+  std::string error;  // kRejected: why
+  bool accepted() const { return status != Status::kRejected; }
+};
+
+struct Stats {
+  std::uint64_t connect_attempts = 0;
+  std::uint64_t connects = 0;        // CONNACK with success
+  std::uint64_t connect_failures = 0;
+  std::uint64_t disconnects = 0;     // losses of an established connection
+  std::uint64_t messages_in = 0;     // handed on
+  std::uint64_t messages_out = 0;    // publish() accepted
+  std::uint64_t delivered = 0;       // acknowledged with success
+  std::uint64_t publish_failures = 0;  // acknowledged with a reason code >= 0x80
+  std::uint64_t dropped_oversize = 0;
+  std::uint64_t dropped_inbox_full = 0;
+};
+
+// Called on the network thread. Each must return quickly; each may call publish(), none
+// may call stop() or destroy the client.
+struct Handlers {
+  std::function<void(bool session_present)> on_connected;  // after resubscribing
+  std::function<void(int reason_code)> on_disconnected;    // an established connection lost
+  // The broker acknowledged (QoS>0) or the library wrote (QoS 0) message `mid`. ok is false
+  // for MQTT 5 reason codes >= 0x80 (not authorized, packet too large, quota...); 16 (no
+  // matching subscribers) is a success.
+  std::function<void(int mid, bool ok, int reason_code)> on_delivered;
+  // When set, receives every accepted message instead of the inbox (pop_message()).
+  std::function<void(Message&&)> on_message;
+  std::function<void(const Dropped&)> on_dropped;
+};
+
+class MqttClient {
+ public:
+  // `logger` null: spdlog's default logger.
+  explicit MqttClient(Options options, Handlers handlers = {},
+                      std::shared_ptr<spdlog::logger> logger = nullptr);
+  ~MqttClient();  // stop()
+  MqttClient(const MqttClient&) = delete;
+  MqttClient& operator=(const MqttClient&) = delete;
+
+  // Validates the options, sets up the library and starts the network thread, which
+  // connects in the background (a broker that is down is not an error: it retries
+  // forever). Never blocks on the network. False with `error` when the options are
+  // invalid or the library refuses them; start() may be called once.
+  bool start(std::string* error);
+
+  // Publishes "offline" (Options::online_payload) and waits for its acknowledgement at most
+  // stop_timeout_ms, disconnects cleanly and joins the network thread. Idempotent.
+  void stop();
+
+  // Thread-safe; never blocks on the network. See PublishResult.
+  PublishResult publish(std::string_view topic, std::string_view payload, int qos, bool retain);
+
+  // The oldest message of the inbox, waiting up to `timeout`; nullopt when none came.
+  std::optional<Message> pop_message(std::chrono::milliseconds timeout);
+
+  bool connected() const;
+  // Bumped each time the network thread completes one iteration (a loop call or a slice
+  // of a backoff wait): the daemon pings the systemd watchdog only while this moves.
+  std::uint64_t progress() const;
+  std::chrono::steady_clock::time_point last_progress() const;
+  Stats stats() const;
+  const Options& options() const;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace catenary::mqtt

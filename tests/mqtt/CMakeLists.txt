@@ -1,0 +1,13 @@
+# tests/CMakeLists.txt does not know tests/support: every area that needs it adds it once.
+if(NOT TARGET catenary_test_broker)
+  add_subdirectory(../support ${CMAKE_BINARY_DIR}/tests/support)
+endif()
+
+catenary_test(mqtt_tests
+  SOURCES
+    options_test.cc
+    broker_fixture_test.cc
+    client_test.cc
+    fault_test.cc
+    tls_test.cc
+  LIBS catenary::mqtt catenary_test_broker)

@@ -1,0 +1,256 @@
+// MqttClient against a real broker on loopback: delivery, status, will, sessions, ACLs and
+// the payload cap.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <thread>
+
+#include "catenary/mqtt/password_file.h"
+#include "mqtt_test_util.h"
+
+namespace catenary::test {
+namespace {
+
+const std::string kStatus = "catenary/test/main/status";
+const std::string kOnline = R"({"state":"online"})";
+const std::string kOffline = R"({"state":"offline"})";
+
+mqtt::Options with_status(mqtt::Options o) {
+  o.will = mqtt::Will{kStatus, kOffline, 1, true};
+  o.online_payload = kOnline;
+  return o;
+}
+
+class MqttClientTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    SKIP_WITHOUT_BROKER();
+    std::string error;
+    ASSERT_TRUE(broker.start(&error)) << error;
+  }
+  MosquittoBroker broker;
+  CapturingLogger log{"client-test"};
+  Recorder rec;
+};
+
+TEST_F(MqttClientTest, Qos1RoundTripIsDeliveredBothWaysAndAcknowledgedByMid) {
+  auto o = client_options(broker.port(), "rt-client");
+  o.subscriptions = {{"rt/in/#", 1}};
+  mqtt::MqttClient client(o, rec.handlers(), log.logger);
+  std::string error;
+  ASSERT_TRUE(client.start(&error)) << error;
+  ASSERT_TRUE(eventually([&] { return client.connected(); }, kConnectWait)) << broker.log();
+
+  TestObserver obs(broker.port(), "rt-observer");
+  ASSERT_TRUE(obs.subscribe("rt/out/#"));
+  const mqtt::PublishResult r = client.publish("rt/out/a", "hello", 1, false);
+  ASSERT_TRUE(r.accepted()) << r.error;
+  EXPECT_EQ(r.status, mqtt::PublishResult::Status::kSent);
+  const auto got = obs.wait_for_topic("rt/out/a", kMessageWait);
+  ASSERT_TRUE(got);
+  EXPECT_EQ(got->payload, "hello");
+  EXPECT_EQ(got->qos, 1);
+  ASSERT_TRUE(eventually([&] { return rec.delivery(r.mid).has_value(); }, kMessageWait));
+  EXPECT_TRUE(std::get<1>(*rec.delivery(r.mid)));
+
+  // The subscription was made by the client itself on connect.
+  ASSERT_TRUE(eventually([&] { return obs.publish("rt/in/x", "world") == 0; }, kMessageWait));
+  const auto in = client.pop_message(kMessageWait);
+  ASSERT_TRUE(in);
+  EXPECT_EQ(in->topic, "rt/in/x");
+  EXPECT_EQ(in->payload, "world");
+  EXPECT_EQ(in->qos, 1);
+  EXPECT_FALSE(in->retain);
+
+  const mqtt::Stats s = client.stats();
+  EXPECT_EQ(s.connects, 1u);
+  EXPECT_EQ(s.messages_out, 1u);
+  EXPECT_EQ(s.delivered, 1u);
+  EXPECT_EQ(s.messages_in, 1u);
+  EXPECT_GT(client.progress(), 0u);
+}
+
+TEST_F(MqttClientTest, NoMatchingSubscribersIsStillASuccessfulDelivery) {
+  mqtt::MqttClient client(client_options(broker.port(), "nosub-client"), rec.handlers(),
+                          log.logger);
+  ASSERT_TRUE(client.start(nullptr));
+  ASSERT_TRUE(eventually([&] { return client.connected(); }, kConnectWait));
+  const auto r = client.publish("nobody/listens", "x", 1, false);
+  ASSERT_TRUE(r.accepted());
+  ASSERT_TRUE(eventually([&] { return rec.delivery(r.mid).has_value(); }, kMessageWait));
+  EXPECT_EQ(*rec.delivery(r.mid), std::make_tuple(r.mid, true, 16));
+}
+
+TEST_F(MqttClientTest, RetainedStatusIsOnlineWhileConnectedAndOfflineAfterStop) {
+  {
+    mqtt::MqttClient client(with_status(client_options(broker.port(), "status-client")),
+                            rec.handlers(), log.logger);
+    ASSERT_TRUE(client.start(nullptr));
+    ASSERT_TRUE(eventually([&] { return client.connected(); }, kConnectWait));
+    EXPECT_EQ(retained_payload(broker.port(), kStatus, kMessageWait).value_or("none"), kOnline);
+    client.stop();
+    EXPECT_FALSE(client.connected());
+    EXPECT_EQ(retained_payload(broker.port(), kStatus, kMessageWait).value_or("none"), kOffline);
+    // The offline status is the client's own message, acknowledged before the disconnect.
+    EXPECT_FALSE(log.contains("was not acknowledged"));
+  }
+  // stop() twice (explicit, then the destructor) is harmless.
+}
+
+// The will: a client process killed with SIGKILL sends no DISCONNECT, the broker publishes
+// the retained "offline" will for it.
+TEST_F(MqttClientTest, WillSetsStatusOfflineWhenTheProcessDiesUncleanly) {
+  const int port = broker.port();
+  // Fork before this process has other threads; the child only runs a client.
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    auto quiet = std::make_shared<spdlog::logger>("child", std::make_shared<spdlog::sinks::null_sink_mt>());
+    mqtt::MqttClient c(with_status(client_options(port, "will-client")), {}, quiet);
+    if (!c.start(nullptr)) _exit(3);
+    for (;;) pause();
+  }
+  struct Reaper {
+    pid_t pid;
+    ~Reaper() {
+      kill(pid, SIGKILL);
+      waitpid(pid, nullptr, 0);
+    }
+  } reaper{child};
+
+  ASSERT_TRUE(eventually(
+      [&] { return retained_payload(port, kStatus, 200ms).value_or("") == kOnline; }, kConnectWait))
+      << broker.log();
+  ASSERT_EQ(kill(child, SIGKILL), 0);
+  EXPECT_TRUE(eventually(
+      [&] { return retained_payload(port, kStatus, 200ms).value_or("") == kOffline; }, kMessageWait))
+      << broker.log();
+}
+
+// A persistent session: the session expiry goes with the first CONNECT and with every
+// reconnect, so messages published while the client is away are kept for it.
+TEST(MqttClientSession, MessagesPublishedWhileOfflineArriveAfterReconnect) {
+  SKIP_WITHOUT_BROKER();
+  BrokerOptions bo;
+  bo.persistence = true;
+  MosquittoBroker broker(bo);
+  std::string error;
+  ASSERT_TRUE(broker.start(&error)) << error;
+  CapturingLogger log("session-test");
+  Recorder rec;
+  auto o = client_options(broker.port(), "session-client");
+  o.subscriptions = {{"session/in", 1}};
+  {
+    mqtt::MqttClient client(o, rec.handlers(), log.logger);
+    ASSERT_TRUE(client.start(nullptr));
+    ASSERT_TRUE(eventually([&] { return client.connected(); }, kConnectWait));
+    {
+      TestObserver pub(broker.port(), "session-pub");
+      ASSERT_TRUE(eventually([&] { return pub.publish("session/in", "first") == 0; }, kMessageWait));
+    }
+    ASSERT_TRUE(client.pop_message(kMessageWait));
+    // A broker restart: the session was saved and is resumed by the reconnect.
+    ASSERT_TRUE(broker.restart(&error)) << error;
+    ASSERT_TRUE(eventually([&] { return rec.connect_count() == 2; }, kConnectWait)) << broker.log();
+    EXPECT_TRUE(rec.connects.at(1)) << "session not present after the broker restart";
+    client.stop();  // a clean disconnect keeps a session whose expiry is > 0
+  }
+  {
+    TestObserver pub(broker.port(), "session-pub2");
+    EXPECT_EQ(pub.publish("session/in", "while-away-1"), 0);  // 0: a subscriber (offline) exists
+    EXPECT_EQ(pub.publish("session/in", "while-away-2"), 0);
+  }
+  Recorder rec2;
+  mqtt::MqttClient again(o, rec2.handlers(), log.logger);
+  ASSERT_TRUE(again.start(nullptr));
+  const auto m1 = again.pop_message(kMessageWait);
+  const auto m2 = again.pop_message(kMessageWait);
+  ASSERT_TRUE(m1 && m2);
+  EXPECT_EQ(m1->payload, "while-away-1");
+  EXPECT_EQ(m2->payload, "while-away-2");
+  ASSERT_EQ(rec2.connect_count(), 1u);
+  EXPECT_TRUE(rec2.connects.at(0));
+}
+
+TEST(MqttClientAuth, PasswordFromFileAuthenticatesAndAclDenialIsReportedAsFailed) {
+  SKIP_WITHOUT_BROKER();
+  BrokerOptions bo;
+  bo.allow_anonymous = false;
+  bo.users = {{"catenaryd", "hoist-pw"}};
+  bo.acl = "user catenaryd\ntopic readwrite catenary/ok/#\ntopic read catenary/ro/#\n";
+  MosquittoBroker broker(bo);
+  std::string error;
+  ASSERT_TRUE(broker.start(&error)) << error;
+  TempDir secrets("catenary-secret");
+  {
+    std::ofstream(secrets.file("mqtt-password")) << "hoist-pw\n";
+  }
+  CapturingLogger log("acl-test");
+  Recorder rec;
+  auto o = client_options(broker.port(), "acl-client");
+  o.username = "catenaryd";
+  o.password = mqtt::read_password_file(secrets.file("mqtt-password"), &error).value_or("");
+  ASSERT_EQ(o.password, "hoist-pw") << error;
+  mqtt::MqttClient client(o, rec.handlers(), log.logger);
+  ASSERT_TRUE(client.start(nullptr));
+  ASSERT_TRUE(eventually([&] { return client.connected(); }, kConnectWait)) << broker.log();
+
+  const auto denied = client.publish("catenary/ro/x", "no", 1, false);
+  const auto allowed = client.publish("catenary/ok/x", "yes", 1, false);
+  ASSERT_TRUE(denied.accepted() && allowed.accepted());
+  ASSERT_TRUE(eventually([&] { return rec.delivery(denied.mid) && rec.delivery(allowed.mid); },
+                         kMessageWait));
+  EXPECT_EQ(*rec.delivery(denied.mid), std::make_tuple(denied.mid, false, 0x87));
+  EXPECT_TRUE(std::get<1>(*rec.delivery(allowed.mid)));
+  EXPECT_EQ(client.stats().publish_failures, 1u);
+  EXPECT_TRUE(log.contains("the broker refused message"));
+}
+
+TEST(MqttClientAuth, WrongPasswordIsRefusedWithTheReasonAndRetried) {
+  SKIP_WITHOUT_BROKER();
+  BrokerOptions bo;
+  bo.allow_anonymous = false;
+  bo.users = {{"catenaryd", "right"}};
+  MosquittoBroker broker(bo);
+  ASSERT_TRUE(broker.start(nullptr));
+  CapturingLogger log("badpw-test");
+  auto o = client_options(broker.port(), "badpw-client");
+  o.username = "catenaryd";
+  o.password = "wrong";
+  mqtt::MqttClient client(o, {}, log.logger);
+  ASSERT_TRUE(client.start(nullptr));
+  ASSERT_TRUE(eventually([&] { return client.stats().connect_failures >= 2; }, kConnectWait));
+  EXPECT_FALSE(client.connected());
+  // mosquitto 2.0.11 answers a wrong password with reason 135 (not authorized).
+  EXPECT_TRUE(log.contains("the broker refused the connection: Not authorized (reason 135)"))
+      << "the log should give the CONNACK reason";
+}
+
+TEST_F(MqttClientTest, OversizePayloadIsDroppedCountedAndTheNextMessageStillArrives) {
+  auto o = client_options(broker.port(), "cap-client");
+  o.subscriptions = {{"cap/in", 1}};
+  o.max_payload_bytes = 100;
+  mqtt::MqttClient client(o, rec.handlers(), log.logger);
+  ASSERT_TRUE(client.start(nullptr));
+  ASSERT_TRUE(eventually([&] { return client.connected(); }, kConnectWait));
+  TestObserver pub(broker.port(), "cap-pub");
+  ASSERT_TRUE(eventually([&] { return pub.publish("cap/in", std::string(1000, 'x')) == 0; },
+                         kMessageWait));
+  EXPECT_EQ(pub.publish("cap/in", std::string(100, 'y')), 0);
+  const auto m = client.pop_message(kMessageWait);
+  ASSERT_TRUE(m);
+  EXPECT_EQ(m->payload, std::string(100, 'y'));
+  EXPECT_EQ(client.stats().dropped_oversize, 1u);
+  EXPECT_EQ(client.stats().messages_in, 1u);
+  std::lock_guard lock(rec.mu);
+  ASSERT_EQ(rec.dropped.size(), 1u);
+  EXPECT_EQ(rec.dropped[0].topic, "cap/in");
+  EXPECT_EQ(rec.dropped[0].payload_bytes, 1000u);
+  EXPECT_EQ(rec.dropped[0].reason, "payload of 1000 bytes exceeds max_payload_bytes 100");
+}
+
+}  // namespace
+}  // namespace catenary::test
