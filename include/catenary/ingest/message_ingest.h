@@ -1,0 +1,27 @@
+// One MQTT message into the ingestor: route by topic, decode, count, store.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "catenary/ingest/ingestor.h"
+#include "catenary/ingest/payload_decoder.h"
+
+namespace catenary::ingest {
+
+struct MessageOutcome {
+  bool accepted = false;
+  Rejection reason = Rejection::kInternalError;  // when refused
+  std::string detail;           // when refused: text for a (rate-limited) log line
+  const Route* route = nullptr;  // the channel, when the topic is known
+  PushOutcome push;             // when decoded and pushed
+};
+
+// The daemon's path for one message: an unknown topic is counted and not decoded; a
+// payload the decoder refuses is counted against the channel; a decoded block is pushed
+// with receive_time_s as the reference time (live: the clock; replay: the log's `t`).
+MessageOutcome ingest_message(Ingestor& ingestor, std::string_view topic, std::string_view payload,
+                              std::optional<double> receive_time_s, const DecodeOptions& options = {});
+
+}  // namespace catenary::ingest

@@ -1,0 +1,51 @@
+#include "catenary/ingest/channel.h"
+
+namespace catenary::ingest {
+
+bool is_indexed(ChannelKind kind) {
+  return kind == ChannelKind::kSheaveDeflection || kind == ChannelKind::kEqualizerPressure ||
+         kind == ChannelKind::kCatenaryTransverse;
+}
+
+std::string channel_name(ChannelId c) {
+  const std::string k = std::to_string(c.index);
+  switch (c.kind) {
+    case ChannelKind::kSheaveDeflection: return "sheave-" + k + "-deflection";
+    case ChannelKind::kDrumDeflection: return "drum-deflection";
+    case ChannelKind::kEqualizerPressure: return "cylinder-" + k + "-pressure";
+    case ChannelKind::kWinderSpeed: return "winder-speed";
+    case ChannelKind::kWinderPosition: return "winder-position";
+    case ChannelKind::kWinderPayload: return "winder-payload";
+    case ChannelKind::kCatenaryTransverse: return "catenary-" + k + "-transverse";
+  }
+  return "unknown";
+}
+
+const char* unit_of(ChannelKind kind) {
+  switch (kind) {
+    case ChannelKind::kSheaveDeflection:
+    case ChannelKind::kDrumDeflection:
+    case ChannelKind::kCatenaryTransverse: return "mm";
+    case ChannelKind::kEqualizerPressure: return "MPa";
+    case ChannelKind::kWinderSpeed: return "m/s";
+    case ChannelKind::kWinderPosition: return "m";
+    case ChannelKind::kWinderPayload: return "kg";
+  }
+  return "";
+}
+
+std::string default_topic(ChannelId c) {
+  const std::string k = std::to_string(c.index);
+  switch (c.kind) {
+    case ChannelKind::kSheaveDeflection: return "in/sheave/" + k + "/deflection";
+    case ChannelKind::kDrumDeflection: return "in/drum/deflection";
+    case ChannelKind::kEqualizerPressure: return "in/equalizer/" + k + "/pressure";
+    case ChannelKind::kWinderSpeed: return "in/winder/speed";
+    case ChannelKind::kWinderPosition: return "in/winder/position";
+    case ChannelKind::kWinderPayload: return "in/winder/payload";
+    case ChannelKind::kCatenaryTransverse: return "in/catenary/" + k + "/transverse";
+  }
+  return {};
+}
+
+}  // namespace catenary::ingest
