@@ -1,0 +1,169 @@
+#include "catenary/alarm/outbox.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "temp_dir.h"
+
+namespace catenary::alarm {
+namespace {
+
+OutboxMessage message(std::uint64_t id) {
+  return {id, "catenary/yaoqiao/main/event/alarm",
+          R"({"id": )" + std::to_string(id) + R"(, "message": "catenaries 3# and 4#"})", false};
+}
+
+std::unique_ptr<Outbox> open_ok(const std::string& dir) {
+  std::string error;
+  auto box = Outbox::open(dir, &error);
+  EXPECT_TRUE(box) << error;
+  return box;
+}
+
+std::vector<std::uint64_t> ids(const std::vector<OutboxMessage>& list) {
+  std::vector<std::uint64_t> out;
+  for (const auto& m : list) out.push_back(m.id);
+  return out;
+}
+
+TEST(Outbox, PendingMessagesSurviveAReopenInIdOrder) {
+  testing::TempDir dir;
+  {
+    auto box = open_ok(dir.str());
+    std::string error;
+    OutboxMessage retained = message(7);
+    retained.retain = true;
+    retained.payload = std::string("line\nbreak, NUL \0 and \xff", 24);  // binary-safe
+    ASSERT_TRUE(box->add(message(9), &error)) << error;
+    ASSERT_TRUE(box->add(retained, &error)) << error;
+    ASSERT_TRUE(box->add(message(8), &error)) << error;
+    EXPECT_TRUE(box->mark_delivered(8));
+    EXPECT_FALSE(box->mark_delivered(8));   // already delivered
+    EXPECT_FALSE(box->mark_delivered(100)); // never added
+    EXPECT_FALSE(box->add(message(9), &error));
+    EXPECT_EQ(error, "outbox: message 9 is already pending");
+    EXPECT_FALSE(box->add(message(0), &error));
+  }  // no clean shutdown step: what add() returned true for is on disk
+  auto box = open_ok(dir.str());
+  EXPECT_TRUE(box->warnings().empty());
+  const auto pending = box->pending();
+  ASSERT_EQ(ids(pending), (std::vector<std::uint64_t>{7, 9}));
+  EXPECT_TRUE(pending[0].retain);
+  EXPECT_EQ(pending[0].payload, std::string("line\nbreak, NUL \0 and \xff", 24));
+  EXPECT_EQ(pending[1], message(9));
+  EXPECT_EQ(box->max_id(), 9u);
+}
+
+TEST(Outbox, ATornLastRecordIsIgnoredWithAWarning) {
+  testing::TempDir dir;
+  std::uintmax_t size_after_two = 0;
+  {
+    auto box = open_ok(dir.str());
+    std::string error;
+    ASSERT_TRUE(box->add(message(1), &error));
+    ASSERT_TRUE(box->add(message(2), &error));
+    size_after_two = std::filesystem::file_size(box->file());
+    ASSERT_TRUE(box->add(message(3), &error));
+  }
+  const auto file = dir.path() / kOutboxFileName;
+  const auto full = std::filesystem::file_size(file);
+  // Cut the last record at every point inside it: each time the first two come back.
+  for (std::uintmax_t cut = size_after_two + 1; cut < full; cut += 7) {
+    testing::TempDir copy_dir("cut-" + std::to_string(cut));
+    std::filesystem::copy_file(file, copy_dir.path() / kOutboxFileName);
+    std::filesystem::resize_file(copy_dir.path() / kOutboxFileName, cut);
+    auto box = open_ok(copy_dir.str());
+    ASSERT_EQ(ids(box->pending()), (std::vector<std::uint64_t>{1, 2})) << "cut at " << cut;
+    ASSERT_EQ(box->warnings().size(), 1u);
+    EXPECT_NE(box->warnings()[0].find("ignored the last " + std::to_string(cut - size_after_two) +
+                                      " bytes"),
+              std::string::npos)
+        << box->warnings()[0];
+    // The journal is usable again: a new record does not follow the garbage.
+    std::string error;
+    ASSERT_TRUE(box->add(message(4), &error)) << error;
+    box.reset();
+    box = open_ok(copy_dir.str());
+    EXPECT_EQ(ids(box->pending()), (std::vector<std::uint64_t>{1, 2, 4}));
+    EXPECT_TRUE(box->warnings().empty());
+  }
+}
+
+TEST(Outbox, AGarbledRecordIsNotTakenForAMessage) {
+  testing::TempDir dir;
+  {
+    auto box = open_ok(dir.str());
+    std::string error;
+    ASSERT_TRUE(box->add(message(1), &error));
+  }
+  const auto file = dir.path() / kOutboxFileName;
+  std::fstream f(file, std::ios::in | std::ios::out | std::ios::binary);
+  f.seekp(-5, std::ios::end);
+  f.put('X');  // inside the payload: the CRC no longer matches
+  f.close();
+  auto box = open_ok(dir.str());
+  EXPECT_TRUE(box->pending().empty());
+  ASSERT_EQ(box->warnings().size(), 1u);
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / (std::string(kOutboxFileName) + ".damaged")));
+}
+
+TEST(Outbox, ManyMessagesAndCompactionKeepOnlyThePending) {
+  testing::TempDir dir;
+  OutboxOptions options;
+  options.compact_after_delivered = 50;  // the default (1024) would need many more messages
+  const std::uint64_t n = 400;
+  {
+    std::string error;
+    auto box = Outbox::open(dir.str(), &error, options);
+    ASSERT_TRUE(box) << error;
+    for (std::uint64_t id = 1; id <= n; ++id) ASSERT_TRUE(box->add(message(id), &error));
+    const auto all_bytes = box->journal_bytes();
+    for (std::uint64_t id = 1; id <= n; id += 2) ASSERT_TRUE(box->mark_delivered(id));
+    EXPECT_EQ(box->pending_count(), n / 2);
+    // Compaction ran (as many delivered as pending): the journal is about half.
+    EXPECT_LT(box->journal_bytes(), all_bytes * 3 / 4);
+    EXPECT_EQ(box->journal_bytes(), std::filesystem::file_size(box->file()));
+  }
+  {
+    auto box = open_ok(dir.str());
+    const auto pending = box->pending();
+    ASSERT_EQ(pending.size(), n / 2);
+    for (size_t i = 0; i < pending.size(); ++i) ASSERT_EQ(pending[i], message(2 * (i + 1)));
+    for (const auto& m : pending) ASSERT_TRUE(box->mark_delivered(m.id));
+    // All delivered: the journal shrinks to its high-water mark record.
+    EXPECT_EQ(box->journal_bytes(), std::filesystem::file_size(box->file()));
+    EXPECT_LT(box->journal_bytes(), 32u);
+    EXPECT_EQ(box->max_id(), n);
+  }
+  auto box = open_ok(dir.str());
+  EXPECT_TRUE(box->pending().empty());
+  EXPECT_EQ(box->max_id(), n);  // kept across compaction, so ids are never reissued
+}
+
+TEST(Outbox, CompactsWhenAllAreDelivered) {
+  testing::TempDir dir;
+  auto box = open_ok(dir.str());
+  const auto empty_bytes = box->journal_bytes();
+  std::string error;
+  ASSERT_TRUE(box->add(message(5), &error));
+  ASSERT_TRUE(box->add(message(6), &error));
+  EXPECT_GT(box->journal_bytes(), empty_bytes);
+  ASSERT_TRUE(box->mark_delivered(5));
+  EXPECT_GT(box->journal_bytes(), empty_bytes);
+  ASSERT_TRUE(box->mark_delivered(6));
+  EXPECT_EQ(std::filesystem::file_size(box->file()), box->journal_bytes());
+  EXPECT_LE(box->journal_bytes(), empty_bytes + 1);  // "H 6 ..." vs "H 0 ..."
+}
+
+TEST(Outbox, OpenFailsWithAMessageWhenTheDirectoryCannotBeMade) {
+  testing::TempDir dir;
+  std::ofstream(dir.path() / "file") << "x";
+  std::string error;
+  EXPECT_FALSE(Outbox::open((dir.path() / "file").string(), &error));
+  EXPECT_NE(error.find("not a directory"), std::string::npos) << error;
+}
+
+}  // namespace
+}  // namespace catenary::alarm
