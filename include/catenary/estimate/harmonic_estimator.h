@@ -1,0 +1,112 @@
+// Excitation harmonics of one groove channel (a head sheave or the drum): paper Eq. (6),
+//   e(theta) = e0 + sum_{n=1..H} a_n sin(n theta + phi_n),   theta = s / R,
+// fitted by linear least squares against the measured rotation angle, so the estimate
+// holds while the speed changes.
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "catenary/estimate/rotation_tracker.h"
+#include "catenary/estimate/sample_window.h"
+
+namespace catenary::estimate {
+
+struct HarmonicOptions {
+  double window_s = 20;           // sliding window of the fit
+  int harmonic_count = 5;         // H
+  double min_turns = 2;           // the window must cover this many revolutions
+  std::size_t min_samples = 64;
+  double robust_quantile = 0.005; // amplitude = (Q(1 - q) - Q(q)) / 2 of the window
+  double chunk_s = 1.0;           // normal-equation sums are kept per chunk of this length;
+                                  // the fit window is the chunks that start within window_s
+  std::optional<std::string> problem() const;
+};
+
+struct Harmonic {
+  int order = 0;              // n
+  double amplitude_mm = 0;    // a_n >= 0
+  double phase_rad = 0;       // phi_n in (-pi, pi], model.md convention a sin(n theta + phi)
+};
+
+// Half the robust peak-to-peak of the window: how the paper states a groove's deflection
+// (Table 2). The quantiles ignore up to q of the samples at either end, so a spike does not
+// move it.
+struct DeflectionAmplitude {
+  bool valid = false;
+  std::string reason;
+  double amplitude_mm = 0;
+  std::size_t sample_count = 0;
+};
+
+struct HarmonicEstimate {
+  bool valid = false;
+  std::string reason;                   // why not valid
+  RotationSource angle_source = RotationSource::kNone;
+  double t_start_s = 0, t_end_s = 0;    // first and last sample used
+  std::size_t sample_count = 0;
+  double turns = 0;                     // |theta_end - theta_start| / (2 pi)
+  double rotation_hz = 0;               // mean over the window: turns / duration
+  double offset_mm = 0;                 // e0
+  std::vector<Harmonic> harmonics;      // n = 1..H
+  double residual_rms_mm = 0;           // of the fit: the noise plus what is not harmonic
+  DeflectionAmplitude deflection;       // half the robust peak-to-peak, same window
+  // Harmonic n (1-based), or nullptr when not estimated.
+  const Harmonic* harmonic(int n) const;
+};
+
+class HarmonicEstimator {
+ public:
+  explicit HarmonicEstimator(HarmonicOptions options = {});
+  ~HarmonicEstimator();  // out of line: Chunk is complete only in the .cc
+  HarmonicEstimator(const HarmonicEstimator&);
+  HarmonicEstimator(HarmonicEstimator&&) noexcept;
+  HarmonicEstimator& operator=(const HarmonicEstimator&);
+  HarmonicEstimator& operator=(HarmonicEstimator&&) noexcept;
+
+  // Deflection samples in mm (interface: in/sheave/<k>/deflection, in/drum/deflection).
+  PushResult push(double t0_s, double dt_s, std::span<const double> deflection_mm);
+  PushResult push(double t_s, double deflection_mm) { return push(t_s, 0.0, {&deflection_mm, 1}); }
+
+  // The fit over the window against the tracker's angle. Samples newer than the tracker's
+  // newest angle, or older than its last gap, are left out (the window then ends earlier).
+  // Each sample enters the normal-equation sums once, when its angle becomes known (kept
+  // per chunk, so expiring samples drop out with their chunk, no subtraction, no drift);
+  // a publish then costs a sum of chunks and one (2H+1)^2 LDLT solve, plus the quantiles.
+  // The tracker must stay the same between calls (a new stretch of angle restarts the sums).
+  HarmonicEstimate estimate(const RotationTracker& rotation);
+
+  // The fit at a constant rotation frequency, theta = 2 pi f (t - t_end): for a channel
+  // without speed or position, with f from rotation_from_spectrum (source kSpectrum).
+  HarmonicEstimate estimate_at_rotation_hz(double rotation_hz) const;
+
+  DeflectionAmplitude deflection_amplitude() const;
+  const SampleWindow& window() const { return window_; }
+  const HarmonicOptions& options() const { return options_; }
+
+ private:
+  struct Normal;  // sums of the normal equations over some samples
+  struct Chunk;
+  void accumulate(std::span<const double> t_s, std::span<const double> e_mm,
+                  std::span<const double> theta_rad, double chunk_s, std::vector<Chunk>& into,
+                  double e_ref_mm) const;
+  HarmonicEstimate solve(const std::vector<Chunk>& chunks, double e_ref_mm,
+                         RotationSource source) const;
+  HarmonicOptions options_;
+  SampleWindow window_;
+  std::vector<Chunk> chunks_;              // ascending in time, of the present angle stretch
+  std::optional<double> stretch_start_s_;  // tracker's continuous_since_s for chunks_
+  std::optional<double> accumulated_to_s_; // last sample already in chunks_
+  double e_ref_mm_ = 0;                    // subtracted from e: keeps sum y^2 small
+  std::vector<double> scratch_t_, scratch_e_, scratch_theta_;  // reused: no allocation per publish
+};
+
+// Half the robust peak-to-peak of the values, (Q(1 - q) - Q(q)) / 2.
+DeflectionAmplitude robust_half_peak_to_peak(std::span<const double> values_mm, double quantile);
+// The same, reordering `values_mm` in place (no copy).
+DeflectionAmplitude robust_half_peak_to_peak_in_place(std::span<double> values_mm, double quantile);
+
+}  // namespace catenary::estimate

@@ -1,0 +1,84 @@
+// The wheels' rotation angle theta(t) = s(t)/R from the winder's speed or position stream,
+// the rotation frequency and the operating state (docs/model.md, "Boundary excitation").
+#pragma once
+
+#include <cstddef>
+#include <deque>
+#include <optional>
+#include <span>
+#include <string>
+
+#include "catenary/estimate/sample_window.h"
+
+namespace catenary::estimate {
+
+enum class OperatingState { kStopped, kAccelerating, kSteady, kDecelerating };
+const char* to_string(OperatingState state);
+
+// Where an angle or rotation frequency came from. kSpectrum: no speed or position stream,
+// the rotation frequency was read off the deflection spectrum (constant speed assumed).
+enum class RotationSource { kNone, kSpeed, kPosition, kSpectrum };
+const char* to_string(RotationSource source);
+
+struct RotationTrackerOptions {
+  double wheel_radius_m = 0;                 // R: head sheaves and drum
+  double history_s = 120;                    // how far back angles can be asked for
+  double max_gap_s = 1.0;                    // a longer gap between samples breaks the angle
+  double stopped_below_m_per_s = 0.05;       // |c| below this: stopped ...
+  double moving_above_m_per_s = 0.08;        // ... until |c| rises above this (hysteresis)
+  double accel_enter_m_per_s2 = 0.10;        // d|c|/dt beyond this: accelerating/decelerating
+  double accel_leave_m_per_s2 = 0.05;        // ... until it falls back below this
+  double accel_window_s = 1.0;               // dc/dt is the LS slope of c over this window
+  // Empty when usable; otherwise what is wrong, naming the option.
+  std::optional<std::string> problem() const;
+};
+
+struct RotationState {
+  bool valid = false;
+  std::string reason;                        // why not valid
+  RotationSource source = RotationSource::kNone;
+  double t_s = 0;                            // time of the newest sample
+  double speed_m_per_s = 0;                  // c, + while the monitored conveyance descends
+  double accel_m_per_s2 = 0;                 // dc/dt, smoothed over accel_window_s
+  double rotation_hz = 0;                    // |c| / (2 pi R)
+  double angle_rad = 0;                      // theta at t_s (origin: first sample of the run)
+  OperatingState state = OperatingState::kStopped;
+};
+
+// Integrates the speed stream (trapezoid, so theta is exact for piecewise-linear c) or, when
+// no speed stream has been seen, follows the position stream (depth below the top stop, m).
+// Speed wins: once speed samples arrive, position samples are only counted.
+class RotationTracker {
+ public:
+  explicit RotationTracker(RotationTrackerOptions options);
+
+  PushResult push_speed(double t0_s, double dt_s, std::span<const double> speed_m_per_s);
+  PushResult push_position(double t0_s, double dt_s, std::span<const double> position_m);
+
+  // theta(t) in rad, for t within the continuous history (no gap longer than max_gap_s
+  // between t and the newest sample); nullopt outside it, so a caller waits or drops.
+  std::optional<double> angle_rad(double t_s) const;
+  // theta at each of the ascending times t_s (NaN where unknown), in one merged pass.
+  void angles_rad(std::span<const double> t_s, std::span<double> angle_rad) const;
+
+  // Start of the present continuous stretch of angle (after the last gap), s.
+  std::optional<double> continuous_since_s() const;
+  RotationState state() const { return state_; }
+  const RotationTrackerOptions& options() const { return options_; }
+
+ private:
+  struct Knot {
+    double t_s, position_m, speed_m_per_s;
+  };
+  void add_knot(double t_s, double position_m, double speed_m_per_s, bool gap_before);
+  double position_between(const Knot& a, const Knot& b, double t_s) const;
+  void update_state();
+
+  RotationTrackerOptions options_;
+  RotationSource source_ = RotationSource::kNone;
+  std::deque<Knot> knots_;          // only the continuous stretch since the last gap
+  std::optional<double> last_speed_t_s_, last_position_t_s_;
+  RotationState state_;
+};
+
+}  // namespace catenary::estimate

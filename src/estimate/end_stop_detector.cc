@@ -1,0 +1,130 @@
+#include "catenary/estimate/end_stop_detector.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace catenary::estimate {
+
+std::optional<std::string> EndStopOptions::problem() const {
+  if (!(window_s > 0)) return "window_s must be > 0";
+  if (!(min_common_movement > 0)) return "min_common_movement must be > 0";
+  if (!(max_elasticity_deviation > 0)) return "max_elasticity_deviation must be > 0";
+  if (min_samples < 4) return "min_samples must be >= 4";
+  return std::nullopt;
+}
+
+EndStopDetector::EndStopDetector(std::size_t count, EndStopOptions options)
+    : count_(count), options_(options) {}
+
+std::optional<std::string> EndStopDetector::push(double t, std::span<const double> p) {
+  if (p.size() != count_) return "snapshot has " + std::to_string(p.size()) + " pressures, expected " + std::to_string(count_);
+  if (!std::isfinite(t)) return "snapshot time is not a finite number";
+  if (!window_.empty() && !(t > window_.back().t_s)) return "snapshot time does not increase";
+  for (double v : p)
+    if (!(std::isfinite(v) && v > 0)) return "a pressure is not a finite number > 0 MPa";
+  window_.push_back({t, std::vector<double>(p.begin(), p.end())});
+  while (window_.front().t_s < t - options_.window_s) window_.pop_front();
+  return std::nullopt;
+}
+
+namespace {
+
+// Residuals of v after least squares on [1, t].
+std::vector<double> detrend(const std::vector<double>& t, const std::vector<double>& v) {
+  const double n = double(t.size());
+  double st = 0, sv = 0;
+  for (std::size_t i = 0; i < t.size(); ++i) st += t[i], sv += v[i];
+  const double mt = st / n, mv = sv / n;
+  double stt = 0, stv = 0;
+  for (std::size_t i = 0; i < t.size(); ++i)
+    stt += (t[i] - mt) * (t[i] - mt), stv += (t[i] - mt) * (v[i] - mv);
+  const double slope = stt > 0 ? stv / stt : 0.0;
+  std::vector<double> r(t.size());
+  for (std::size_t i = 0; i < t.size(); ++i) r[i] = v[i] - mv - slope * (t[i] - mt);
+  return r;
+}
+
+double mean_of(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return s / double(v.size());
+}
+
+}  // namespace
+
+EqualisationEstimate EndStopDetector::evaluate() const {
+  EqualisationEstimate r;
+  r.sample_count = window_.size();
+  r.cylinders.resize(count_);
+  if (count_ < 3) {
+    r.reason = "at least three cylinders are needed (each against two or more others)";
+    return r;
+  }
+  if (window_.size() < options_.min_samples) {
+    r.reason = "too few pressure snapshots in the window";
+    return r;
+  }
+  const std::size_t n = window_.size();
+  std::vector<double> t(n);
+  std::vector<std::vector<double>> p(count_, std::vector<double>(n));
+  for (std::size_t i = 0; i < n; ++i) {
+    t[i] = window_[i].t_s - window_.back().t_s;
+    for (std::size_t k = 0; k < count_; ++k) p[k][i] = window_[i].p[k];
+  }
+  // Shares b_k = p_k / mean p (equal areas assumed; offsets and areas cancel in elasticity).
+  for (std::size_t i = 0; i < n; ++i) {
+    double s = 0;
+    for (std::size_t k = 0; k < count_; ++k) s += p[k][i];
+    for (std::size_t k = 0; k < count_; ++k) {
+      const double b = p[k][i] * double(count_) / s;
+      auto& c = r.cylinders[k];
+      c.share_min = i == 0 ? b : std::min(c.share_min, b);
+      c.share_max = i == 0 ? b : std::max(c.share_max, b);
+    }
+  }
+  std::vector<bool> excluded(count_, false);
+  std::vector<std::vector<double>> detrended(count_);
+  for (std::size_t k = 0; k < count_; ++k) detrended[k] = detrend(t, p[k]);
+  // Evaluate everyone against the non-excluded others; exclude the worst flagged one and
+  // repeat while at least two references remain.
+  for (;;) {
+    std::size_t worst = count_;
+    double worst_dev = 0;
+    for (std::size_t k = 0; k < count_; ++k) {
+      std::vector<double> ref(n, 0.0);
+      std::size_t refs = 0;
+      for (std::size_t j = 0; j < count_; ++j) {
+        if (j == k || excluded[j]) continue;
+        for (std::size_t i = 0; i < n; ++i) ref[i] += p[j][i];
+        ++refs;
+      }
+      auto& c = r.cylinders[k];
+      if (refs < 2) {
+        c.decidable = false;
+        continue;
+      }
+      for (double& v : ref) v /= double(refs);
+      const std::vector<double> x = detrend(t, ref);
+      const std::vector<double>& y = detrended[k];
+      double sxx = 0, sxy = 0, syy = 0;
+      for (std::size_t i = 0; i < n; ++i) sxx += x[i] * x[i], sxy += x[i] * y[i], syy += y[i] * y[i];
+      const double mean_ref = mean_of(ref), mean_p = mean_of(p[k]);
+      c.common_movement = std::sqrt(sxx / double(n)) / mean_ref;
+      c.decidable = c.common_movement >= options_.min_common_movement;
+      c.elasticity = sxx > 0 ? sxy / sxx * mean_ref / mean_p : 0.0;
+      c.correlation = sxx > 0 && syy > 0 ? sxy / std::sqrt(sxx * syy) : 0.0;
+      const double dev = std::abs(c.elasticity - 1);
+      c.stopped_equalising = c.decidable && dev > options_.max_elasticity_deviation;
+      if (c.stopped_equalising && !excluded[k] && dev > worst_dev) worst = k, worst_dev = dev;
+    }
+    if (worst == count_) break;
+    excluded[worst] = true;
+  }
+  // The excluded ones keep their flag from the pass that excluded them (re-evaluated above
+  // against the remaining references, which only sharpens it).
+  r.valid = std::any_of(r.cylinders.begin(), r.cylinders.end(), [](auto& c) { return c.decidable; });
+  if (!r.valid) r.reason = "no common movement of the pressures in the window (not decidable)";
+  return r;
+}
+
+}  // namespace catenary::estimate

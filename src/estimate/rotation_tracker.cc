@@ -1,0 +1,166 @@
+#include "catenary/estimate/rotation_tracker.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "catenary/model/resonance.h"
+
+namespace catenary::estimate {
+
+const char* to_string(OperatingState s) {
+  switch (s) {
+    case OperatingState::kStopped: return "stopped";
+    case OperatingState::kAccelerating: return "accelerating";
+    case OperatingState::kSteady: return "steady";
+    case OperatingState::kDecelerating: return "decelerating";
+  }
+  return "?";
+}
+
+const char* to_string(RotationSource s) {
+  switch (s) {
+    case RotationSource::kNone: return "none";
+    case RotationSource::kSpeed: return "speed";
+    case RotationSource::kPosition: return "position";
+    case RotationSource::kSpectrum: return "spectrum";
+  }
+  return "?";
+}
+
+std::optional<std::string> RotationTrackerOptions::problem() const {
+  if (!(wheel_radius_m > 0)) return "wheel_radius_m must be > 0";
+  if (!(history_s > 0)) return "history_s must be > 0";
+  if (!(max_gap_s > 0)) return "max_gap_s must be > 0";
+  if (!(stopped_below_m_per_s >= 0 && moving_above_m_per_s >= stopped_below_m_per_s))
+    return "need 0 <= stopped_below_m_per_s <= moving_above_m_per_s";
+  if (!(accel_leave_m_per_s2 >= 0 && accel_enter_m_per_s2 >= accel_leave_m_per_s2))
+    return "need 0 <= accel_leave_m_per_s2 <= accel_enter_m_per_s2";
+  if (!(accel_window_s > 0)) return "accel_window_s must be > 0";
+  return std::nullopt;
+}
+
+RotationTracker::RotationTracker(RotationTrackerOptions options) : options_(options) {
+  state_.reason = "no speed or position sample yet";
+}
+
+void RotationTracker::add_knot(double t, double s, double c, bool gap_before) {
+  if (gap_before) knots_.clear();  // the angle across a gap is unknown: start a new stretch
+  knots_.push_back({t, s, c});
+  // Keep one knot older than the history so that its whole span can be interpolated.
+  const double oldest = t - options_.history_s;
+  while (knots_.size() > 2 && knots_[1].t_s < oldest) knots_.pop_front();
+  update_state();
+}
+
+PushResult RotationTracker::push_speed(double t0, double dt, std::span<const double> c) {
+  if (source_ == RotationSource::kPosition) knots_.clear();  // speed takes over from position
+  source_ = RotationSource::kSpeed;
+  return push_block(t0, dt, c, last_speed_t_s_, [this](double t, double v) {
+    last_speed_t_s_ = t;
+    if (knots_.empty()) return add_knot(t, 0.0, v, false);
+    const Knot& k = knots_.back();
+    if (t - k.t_s > options_.max_gap_s) return add_knot(t, k.position_m, v, true);
+    add_knot(t, k.position_m + 0.5 * (k.speed_m_per_s + v) * (t - k.t_s), v, false);  // trapezoid
+  });
+}
+
+PushResult RotationTracker::push_position(double t0, double dt, std::span<const double> s) {
+  const bool use = source_ != RotationSource::kSpeed;
+  if (use) source_ = RotationSource::kPosition;
+  return push_block(t0, dt, s, last_position_t_s_, [this, use](double t, double v) {
+    last_position_t_s_ = t;
+    if (!use) return;
+    if (knots_.empty()) return add_knot(t, v, 0.0, false);
+    Knot& k = knots_.back();
+    if (t - k.t_s > options_.max_gap_s) return add_knot(t, v, 0.0, true);
+    const double c = (v - k.position_m) / (t - k.t_s);  // mean speed over the step
+    if (knots_.size() == 1) k.speed_m_per_s = c;
+    add_knot(t, v, c, false);
+  });
+}
+
+// s between two knots. From speed: c linear between them, so
+//   s(t) = s_a + c_a tau + (c_b - c_a) tau^2 / (2 dt), exact and consistent with the trapezoid.
+// From position: linear (the knots are measured positions).
+double RotationTracker::position_between(const Knot& a, const Knot& b, double t) const {
+  const double tau = t - a.t_s, span = b.t_s - a.t_s;
+  if (source_ == RotationSource::kSpeed)
+    return a.position_m + a.speed_m_per_s * tau +
+           (b.speed_m_per_s - a.speed_m_per_s) * tau * tau / (2 * span);
+  return a.position_m + (b.position_m - a.position_m) * tau / span;
+}
+
+std::optional<double> RotationTracker::angle_rad(double t) const {
+  if (knots_.empty() || !(t >= knots_.front().t_s) || t > knots_.back().t_s) return std::nullopt;
+  if (knots_.size() == 1) return knots_.front().position_m / options_.wheel_radius_m;
+  auto it = std::upper_bound(knots_.begin(), knots_.end(), t,
+                             [](double x, const Knot& k) { return x < k.t_s; });
+  if (it == knots_.end()) --it;
+  return position_between(*(it - 1), *it, t) / options_.wheel_radius_m;
+}
+
+void RotationTracker::angles_rad(std::span<const double> t, std::span<double> out) const {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::size_t k = 1;
+  for (std::size_t i = 0; i < t.size() && i < out.size(); ++i) {
+    out[i] = nan;
+    if (knots_.size() < 2 || t[i] < knots_.front().t_s || t[i] > knots_.back().t_s) continue;
+    while (k + 1 < knots_.size() && knots_[k].t_s < t[i]) ++k;  // knots_[k-1] <= t <= knots_[k]
+    out[i] = position_between(knots_[k - 1], knots_[k], t[i]) / options_.wheel_radius_m;
+  }
+}
+
+std::optional<double> RotationTracker::continuous_since_s() const {
+  if (knots_.empty()) return std::nullopt;
+  return knots_.front().t_s;
+}
+
+void RotationTracker::update_state() {
+  const Knot& last = knots_.back();
+  RotationState s = state_;
+  s.source = source_;
+  s.t_s = last.t_s;
+  s.angle_rad = last.position_m / options_.wheel_radius_m;
+  // Least-squares slopes over the window: of the knot speeds (dc/dt) and of the positions
+  // (c, used for the position source, whose knot speeds are step differences).
+  const double from = last.t_s - options_.accel_window_s;
+  double n = 0, st = 0, stt = 0, sc = 0, stc = 0, ss = 0, sts = 0;
+  for (auto it = knots_.rbegin(); it != knots_.rend() && it->t_s >= from; ++it) {
+    const double x = it->t_s - last.t_s;
+    n += 1, st += x, stt += x * x;
+    sc += it->speed_m_per_s, stc += x * it->speed_m_per_s;
+    ss += it->position_m, sts += x * it->position_m;
+  }
+  const double det = n * stt - st * st;
+  const bool fit = n >= 2 && det > 0;
+  s.accel_m_per_s2 = fit ? (n * stc - st * sc) / det : 0.0;
+  if (source_ == RotationSource::kSpeed) {
+    s.speed_m_per_s = last.speed_m_per_s;
+  } else {
+    s.speed_m_per_s = fit ? (n * sts - st * ss) / det : last.speed_m_per_s;
+  }
+  s.rotation_hz = model::rotation_frequency_hz(s.speed_m_per_s, options_.wheel_radius_m);
+  // Operating state with hysteresis: g = d|c|/dt.
+  const double speed = std::abs(s.speed_m_per_s);
+  const double g = s.accel_m_per_s2 * (s.speed_m_per_s >= 0 ? 1.0 : -1.0);
+  const OperatingState was = state_.valid ? state_.state : OperatingState::kStopped;
+  if (speed < options_.stopped_below_m_per_s ||
+      (was == OperatingState::kStopped && speed < options_.moving_above_m_per_s)) {
+    s.state = OperatingState::kStopped;
+  } else if (g > options_.accel_enter_m_per_s2 ||
+             (was == OperatingState::kAccelerating && g > options_.accel_leave_m_per_s2)) {
+    s.state = OperatingState::kAccelerating;
+  } else if (g < -options_.accel_enter_m_per_s2 ||
+             (was == OperatingState::kDecelerating && g < -options_.accel_leave_m_per_s2)) {
+    s.state = OperatingState::kDecelerating;
+  } else {
+    s.state = OperatingState::kSteady;
+  }
+  s.valid = knots_.size() >= 2;
+  s.reason = s.valid ? "" : "fewer than two samples since the last gap";
+  state_ = s;
+}
+
+}  // namespace catenary::estimate

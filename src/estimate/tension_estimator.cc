@@ -1,0 +1,114 @@
+#include "catenary/estimate/tension_estimator.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace catenary::estimate {
+
+double tension_from_pressure_n(const CylinderConfig& c, double pressure_mpa) {
+  return pressure_mpa * 1e6 * c.effective_area_m2 + c.offset_n;
+}
+
+std::optional<std::string> TensionOptions::problem() const {
+  if (cylinders.size() < 2) return "at least two cylinders are needed";
+  for (std::size_t k = 0; k < cylinders.size(); ++k) {
+    if (!(cylinders[k].effective_area_m2 > 0) || !std::isfinite(cylinders[k].offset_n))
+      return "cylinder " + std::to_string(k + 1) + ": effective_area_m2 must be > 0";
+  }
+  if (!(smoothing_time_constant_s >= 0)) return "smoothing_time_constant_s must be >= 0";
+  if (!(band_window_s > 0)) return "band_window_s must be > 0";
+  if (!(band_record_interval_s >= 0)) return "band_record_interval_s must be >= 0";
+  if (!(max_sample_age_s > 0)) return "max_sample_age_s must be > 0";
+  return std::nullopt;
+}
+
+TensionEstimator::TensionEstimator(TensionOptions options)
+    : options_(std::move(options)), cylinders_(options_.cylinders.size()) {}
+
+PushResult TensionEstimator::push_pressure(std::size_t k, double t0, double dt,
+                                           std::span<const double> p) {
+  if (k >= cylinders_.size()) {
+    PushResult r;
+    r.refused = p.size();
+    r.reason = "no cylinder " + std::to_string(k + 1) + " in the configuration";
+    return r;
+  }
+  Cylinder& c = cylinders_[k];
+  PushResult r = push_block(t0, dt, p, c.last_t_s, [&](double t, double v) {
+    const double tension = tension_from_pressure_n(options_.cylinders[k], v);
+    // First-order low-pass on an irregular grid: alpha = 1 - exp(-dt / tau).
+    if (!c.last_t_s || options_.smoothing_time_constant_s == 0) {
+      c.smoothed_tension_n = tension;
+    } else {
+      const double alpha = 1 - std::exp(-(t - *c.last_t_s) / options_.smoothing_time_constant_s);
+      c.smoothed_tension_n += alpha * (tension - c.smoothed_tension_n);
+    }
+    c.pressure_mpa = v;
+    c.last_t_s = t;
+    record_band(t);
+  });
+  return r;
+}
+
+std::optional<std::string> TensionEstimator::stale_reason(double newest) const {
+  for (std::size_t k = 0; k < cylinders_.size(); ++k) {
+    if (!cylinders_[k].last_t_s) return "no pressure yet from cylinder " + std::to_string(k + 1);
+    if (newest - *cylinders_[k].last_t_s > options_.max_sample_age_s)
+      return "pressure of cylinder " + std::to_string(k + 1) + " is stale";
+  }
+  return std::nullopt;
+}
+
+void TensionEstimator::record_band(double t) {
+  if (!band_.empty() && t - band_.back().t_s < options_.band_record_interval_s) return;
+  if (stale_reason(t)) return;
+  double sum = 0;
+  for (const auto& c : cylinders_) sum += c.smoothed_tension_n;
+  const double mean = sum / double(cylinders_.size());
+  if (!(mean > 0)) return;
+  BandEntry entry{t, {}};
+  for (const auto& c : cylinders_) entry.imbalance.push_back(c.smoothed_tension_n / mean);
+  band_.push_back(std::move(entry));
+  while (band_.front().t_s < t - options_.band_window_s) band_.pop_front();
+}
+
+TensionEstimate TensionEstimator::estimate() const {
+  TensionEstimate e;
+  double newest = -INFINITY;
+  for (const auto& c : cylinders_)
+    if (c.last_t_s) newest = std::max(newest, *c.last_t_s);
+  if (auto why = stale_reason(newest)) {
+    e.reason = *why;
+    return e;
+  }
+  e.t_s = newest;
+  for (const auto& c : cylinders_) e.tension_n.push_back(c.smoothed_tension_n);
+  for (double t : e.tension_n) e.total_tension_n += t;
+  e.mean_tension_n = e.total_tension_n / double(e.tension_n.size());
+  if (!(e.mean_tension_n > 0)) {
+    e.reason = "mean tension is not positive (check areas and offsets)";
+    return e;
+  }
+  for (double t : e.tension_n) e.imbalance.push_back(t / e.mean_tension_n);
+  e.imbalance_min = e.imbalance, e.imbalance_max = e.imbalance;
+  for (const auto& entry : band_) {
+    for (std::size_t k = 0; k < entry.imbalance.size(); ++k) {
+      e.imbalance_min[k] = std::min(e.imbalance_min[k], entry.imbalance[k]);
+      e.imbalance_max[k] = std::max(e.imbalance_max[k], entry.imbalance[k]);
+    }
+  }
+  if (!band_.empty()) e.band_covered_s = newest - band_.front().t_s;
+  e.valid = true;
+  return e;
+}
+
+std::optional<std::vector<double>> TensionEstimator::latest_pressures_mpa() const {
+  std::vector<double> p;
+  for (const auto& c : cylinders_) {
+    if (!c.last_t_s) return std::nullopt;
+    p.push_back(c.pressure_mpa);
+  }
+  return p;
+}
+
+}  // namespace catenary::estimate

@@ -1,0 +1,169 @@
+// Throughput of the live estimators in samples per second per core, at the daemon's rates:
+// deflection 500 Hz in 0.1 s blocks, speed 50 Hz, pressures 4 x 50 Hz, estimates published
+// at 1 Hz. Baseline: copying the same samples into the sliding window and nothing else.
+// The daemon's whole sensor load is a few thousand samples/s: cost = load / throughput.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <vector>
+
+#include "catenary/estimate/amplitude_spectrum.h"
+#include "catenary/estimate/end_stop_detector.h"
+#include "catenary/estimate/harmonic_estimator.h"
+#include "catenary/estimate/rotation_tracker.h"
+#include "catenary/estimate/tension_estimator.h"
+
+namespace {
+
+using namespace catenary::estimate;
+
+constexpr double kRadiusM = 2.25, kSpeedMPerS = 9.47;
+constexpr double kDeflectionHz = 500, kSpeedHz = 50, kBlockS = 0.1;
+constexpr int kDeflectionPerBlock = 50, kSpeedPerBlock = 5, kBlocksPerPublish = 10;
+
+// One block of deflection (sheave wobble + noise) starting at block b.
+std::vector<double> deflection_block(int b, std::mt19937& rng) {
+  std::normal_distribution<double> noise(0.0, 0.3);
+  std::vector<double> e(kDeflectionPerBlock);
+  for (int i = 0; i < kDeflectionPerBlock; ++i) {
+    const double t = b * kBlockS + i / kDeflectionHz;
+    const double theta = kSpeedMPerS * t / kRadiusM;
+    e[std::size_t(i)] = 4.53 * std::sin(2 * theta - 0.7) + 2.2 * std::sin(theta) + noise(rng);
+  }
+  return e;
+}
+
+// Pre-generated blocks, replayed with shifted times so the generator is not measured.
+struct Blocks {
+  std::vector<std::vector<double>> e;
+  Blocks() {
+    std::mt19937 rng(1);
+    for (int b = 0; b < 400; ++b) e.push_back(deflection_block(b, rng));
+  }
+};
+const Blocks& blocks() {
+  static const Blocks b;
+  return b;
+}
+
+void BM_BaselineCopyIntoWindow(benchmark::State& state) {
+  SampleWindow window(20);
+  int b = 0;
+  for (auto _ : state) {
+    const auto& e = blocks().e[std::size_t(b) % blocks().e.size()];
+    benchmark::DoNotOptimize(window.push(b * kBlockS, 1 / kDeflectionHz, e));
+    ++b;
+  }
+  state.SetItemsProcessed(state.iterations() * kDeflectionPerBlock);
+}
+BENCHMARK(BM_BaselineCopyIntoWindow);
+
+// Speed and deflection pushed per block, the 11-parameter fit over 20 s (10^4 samples)
+// published every 1 s: items are deflection samples.
+void BM_HarmonicEstimatorPushAndPublish(benchmark::State& state) {
+  RotationTrackerOptions o;
+  o.wheel_radius_m = kRadiusM;
+  RotationTracker rotation(o);
+  HarmonicEstimator groove;
+  const std::vector<double> speed(kSpeedPerBlock + 1, kSpeedMPerS);
+  int b = 0;
+  // Warm up to a full window.
+  for (; b < 220; ++b) {
+    rotation.push_speed(b * kBlockS + (b ? 1 / kSpeedHz : 0), 1 / kSpeedHz,
+                        std::span(speed).subspan(b ? 1 : 0));
+    groove.push(b * kBlockS, 1 / kDeflectionHz, blocks().e[std::size_t(b) % blocks().e.size()]);
+  }
+  for (auto _ : state) {
+    rotation.push_speed(b * kBlockS + 1 / kSpeedHz, 1 / kSpeedHz, std::span(speed).subspan(1));
+    groove.push(b * kBlockS, 1 / kDeflectionHz, blocks().e[std::size_t(b) % blocks().e.size()]);
+    if (b % kBlocksPerPublish == 0) benchmark::DoNotOptimize(groove.estimate(rotation));
+    ++b;
+  }
+  state.SetItemsProcessed(state.iterations() * kDeflectionPerBlock);
+}
+BENCHMARK(BM_HarmonicEstimatorPushAndPublish);
+
+// Half the robust peak-to-peak alone (two nth_element over 10^4 samples) at 1 Hz.
+void BM_DeflectionAmplitudePublish(benchmark::State& state) {
+  HarmonicEstimator groove;
+  for (int b = 0; b < 220; ++b)
+    groove.push(b * kBlockS, 1 / kDeflectionHz, blocks().e[std::size_t(b) % blocks().e.size()]);
+  for (auto _ : state) benchmark::DoNotOptimize(groove.deflection_amplitude());
+  state.SetItemsProcessed(state.iterations() * kDeflectionPerBlock * kBlocksPerPublish);
+}
+BENCHMARK(BM_DeflectionAmplitudePublish);
+
+// Display spectrum of a 20 s window (10^4 samples, no padding) once per second: items are
+// the 500 samples that arrive per second.
+void BM_DisplaySpectrumPublish(benchmark::State& state) {
+  SpectrumAnalyzer analyzer;
+  std::vector<double> x;
+  for (int b = 0; b < 200; ++b) x.insert(x.end(), blocks().e[std::size_t(b)].begin(), blocks().e[std::size_t(b)].end());
+  for (auto _ : state) benchmark::DoNotOptimize(analyzer.amplitude(x, 1 / kDeflectionHz, 1, nullptr));
+  state.SetItemsProcessed(state.iterations() * std::int64_t(kDeflectionHz));
+}
+BENCHMARK(BM_DisplaySpectrumPublish);
+
+// Rotation from the spectrum (4x padding, harmonic sum) once per second, for a hoist
+// without speed or position stream.
+void BM_SpectrumRotationPublish(benchmark::State& state) {
+  SpectrumAnalyzer analyzer;
+  std::vector<double> x;
+  for (int b = 0; b < 200; ++b) x.insert(x.end(), blocks().e[std::size_t(b)].begin(), blocks().e[std::size_t(b)].end());
+  for (auto _ : state) {
+    const auto s = analyzer.amplitude(x, 1 / kDeflectionHz, 4, nullptr);
+    benchmark::DoNotOptimize(rotation_from_spectrum(*s, {.min_hz = 0.1, .max_hz = 1.5}));
+  }
+  state.SetItemsProcessed(state.iterations() * std::int64_t(kDeflectionHz));
+}
+BENCHMARK(BM_SpectrumRotationPublish);
+
+// Four cylinders at 50 Hz, one sample each per push (separate topics), estimate at 1 Hz.
+void BM_TensionEstimator(benchmark::State& state) {
+  TensionOptions o;
+  o.cylinders.assign(4, {0.0201, 0.0});
+  TensionEstimator tension(o);
+  std::mt19937 rng(2);
+  std::normal_distribution<double> noise(6.44, 0.01);
+  std::vector<double> p(1024);
+  for (double& v : p) v = noise(rng);
+  std::int64_t i = 0;
+  for (auto _ : state) {
+    const double t = double(i / 4) / 50.0;
+    benchmark::DoNotOptimize(tension.push_pressure(std::size_t(i % 4), t, 0.0, std::span(&p[std::size_t(i) % p.size()], 1)));
+    if (i % 200 == 0) benchmark::DoNotOptimize(tension.estimate());
+    ++i;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_TensionEstimator);
+
+// Snapshots of 4 pressures at 10 Hz, evaluated over 60 s (600 snapshots) at 1 Hz: items
+// are pressure samples (4 per snapshot).
+void BM_EndStopDetector(benchmark::State& state) {
+  EndStopDetector detector(4);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  auto snapshot = [&](int i) {
+    const double common = 6.44 * (1 + 0.076 * std::sin(2 * std::numbers::pi * i / 800.0));
+    return std::vector<double>{1.31 * common + noise(rng), 0.89 * common + noise(rng),
+                               0.91 * common + noise(rng), 0.89 * common + noise(rng)};
+  };
+  std::vector<std::vector<double>> snaps;
+  for (int i = 0; i < 1000; ++i) snaps.push_back(snapshot(i));
+  int i = 0;
+  for (; i < 600; ++i) detector.push(i / 10.0, snaps[std::size_t(i)]);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(detector.push(i / 10.0, snaps[std::size_t(i) % snaps.size()]));
+    if (i % 10 == 0) benchmark::DoNotOptimize(detector.evaluate());
+    ++i;
+  }
+  state.SetItemsProcessed(state.iterations() * 4);
+}
+BENCHMARK(BM_EndStopDetector);
+
+}  // namespace
+
+BENCHMARK_MAIN();
