@@ -1,1 +1,5 @@
 add_subdirectory(catenary-sim)
+add_subdirectory(common)
+add_subdirectory(catenary-synth)
+add_subdirectory(catenary-replay)
+add_subdirectory(catenary-record)

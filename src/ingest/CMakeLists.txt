@@ -17,6 +17,7 @@ target_compile_features(catenary_ingest PUBLIC cxx_std_20)
 add_library(catenary_ingest_json
   message_ingest.cc
   payload_decoder.cc
+  payload_encoder.cc
   recorded_log.cc
   text_scan.cc)
 add_library(catenary::ingest_json ALIAS catenary_ingest_json)

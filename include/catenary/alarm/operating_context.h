@@ -37,6 +37,7 @@ class OperatingStateSet {
             OperatingState::kDecelerating, OperatingState::kUnknown};
   }
   constexpr bool contains(OperatingState s) const { return (bits_ & bit(s)) != 0; }
+  constexpr void insert(OperatingState s) { bits_ = static_cast<std::uint8_t>(bits_ | bit(s)); }
   constexpr bool empty() const { return bits_ == 0; }
   constexpr bool operator==(const OperatingStateSet&) const = default;
   // "steady" or "stopped, steady", in enum order.
