@@ -113,7 +113,10 @@ EqualisationEstimate EndStopDetector::evaluate() const {
       c.decidable = c.common_movement >= options_.min_common_movement;
       c.elasticity = sxx > 0 ? sxy / sxx * mean_ref / mean_p : 0.0;
       c.correlation = sxx > 0 && syy > 0 ? sxy / std::sqrt(sxx * syy) : 0.0;
-      const double dev = std::abs(c.elasticity - 1);
+      // One-sided: a piston on its stop no longer follows the common movement (elasticity
+      // towards 0). An elasticity above 1 is a share fluctuating on top of it, which a
+      // failing equilibrator shows on the healthy cylinders too: not an end stop.
+      const double dev = 1 - c.elasticity;
       c.stopped_equalising = c.decidable && dev > options_.max_elasticity_deviation;
       if (c.stopped_equalising && !excluded[k] && dev > worst_dev) worst = k, worst_dev = dev;
     }

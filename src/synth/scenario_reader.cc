@@ -61,9 +61,9 @@ std::vector<ingest::ChannelId> all_channels(int ropes) {
 
 void read_expect(ObjectReader& top, Scenario& s, json::Problems& problems) {
   ObjectReader e = top.object("expect", false);
-  if (!e.has("raise") && !e.has("not_raise") && !e.has("not_raise_types") && !top.has("expect")) return;
+  if (!top.has("expect")) return;
   nlohmann::json copy = nlohmann::json::object();
-  for (const char* key : {"raise", "not_raise", "not_raise_types"}) {
+  for (const char* key : {"raise", "may_raise", "not_raise", "not_raise_types"}) {
     const nlohmann::json* list = e.array(key, false);
     if (!list) continue;
     for (size_t i = 0; i < list->size(); ++i) {

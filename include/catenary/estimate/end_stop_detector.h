@@ -19,7 +19,7 @@ struct EndStopOptions {
   double window_s = 60;                     // regression window, about a trip's ramps
   double min_common_movement = 0.01;        // detrended std / mean of the reference, below:
                                             // "not decidable" (cruise only, rest)
-  double max_elasticity_deviation = 0.5;    // |elasticity - 1| beyond this: flagged
+  double max_elasticity_deviation = 0.5;    // elasticity below 1 - this: flagged
   std::size_t min_samples = 50;
   std::optional<std::string> problem() const;
 };

@@ -60,7 +60,7 @@ struct TransverseSpec {
   int mode_count = 16;
   double time_step_s = 1e-3;
   double damping_ratio = 0;
-  double noise_mm = 0;
+  double noise_mm = 0.5;  // a video gauge's resolution; never exactly still
 };
 
 enum class FaultKind { kStop, kStuck, kEndStop, kMalformed, kDuplicate, kGap, kOutOfRange };

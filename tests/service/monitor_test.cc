@@ -1,0 +1,158 @@
+#include "catenary/service/monitor.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+namespace catenary::service {
+namespace {
+
+constexpr double kT0 = 1765650000.0;
+
+DaemonConfig test_config() {
+  std::string error;
+  auto c = load_daemon_config(std::string(CATENARY_SOURCE_DIR) + "/config/catenaryd.json", &error);
+  EXPECT_TRUE(c) << error;
+  c->estimation.startup_grace_s = 0;
+  return *c;
+}
+
+std::string block(double t0, double dt, const std::vector<double>& v) {
+  char head[96];
+  std::snprintf(head, sizeof head, "{\"t0\": %.6f, \"dt\": %.6f, \"v\": [", t0, dt);
+  std::string s = head;
+  for (size_t i = 0; i < v.size(); ++i) {
+    if (i) s += ',';
+    s += std::to_string(v[i]);
+  }
+  s += "]}";
+  return s;
+}
+
+struct Harness {
+  DaemonConfig config = test_config();
+  InlinePredictor predictor;
+  Monitor monitor{config, predictor};
+  std::vector<OutMessage> out;
+  std::string topic(const std::string& suffix) const { return config.topic_prefix + "/" + suffix; }
+  void send(const std::string& suffix, const std::string& payload, double now) {
+    monitor.on_message(topic(suffix), payload, now, out);
+  }
+  // The payloads published on a topic, in order.
+  std::vector<nlohmann::json> on(const std::string& suffix) const {
+    std::vector<nlohmann::json> r;
+    for (const auto& m : out)
+      if (m.topic == topic(suffix)) r.push_back(nlohmann::json::parse(m.payload));
+    return r;
+  }
+};
+
+TEST(Monitor, BadCommandsAreRefusedWithAReason) {
+  Harness h;
+  h.send("cmd/alarm/ack", "{not json", kT0);
+  h.send("cmd/alarm/ack", R"({"alarm": "collision/catenary-9-10"})", kT0);
+  h.send("cmd/alarm/ack", R"({"alarm": "deflection/sheave-4"})", kT0);  // exists, but normal
+  h.send("cmd/alarm/shelve", R"({"alarm": "deflection/sheave-4"})", kT0);
+  h.send("cmd/reboot", "{}", kT0);
+  const auto replies = h.on("event/command");
+  ASSERT_EQ(replies.size(), 5u);
+  for (const auto& r : replies) {
+    EXPECT_FALSE(r["ok"].get<bool>()) << r.dump();
+    EXPECT_FALSE(r["reason"].get<std::string>().empty());
+  }
+  EXPECT_NE(replies[3]["reason"].get<std::string>().find("duration_s"), std::string::npos);
+  EXPECT_EQ(h.monitor.counters().commands_refused, 5u);
+  EXPECT_TRUE(h.on("event/alarm").empty());
+}
+
+// A speed stream that stops raises its sensor alarm; an operator's acknowledgement moves it
+// to acknowledged-active, retained and announced as a transition.
+TEST(Monitor, StoppedStreamRaisesASensorAlarmThatCanBeAcknowledged) {
+  Harness h;
+  for (int i = 0; i < 50; ++i) {
+    const double t = kT0 + 0.1 * i;
+    h.send("in/winder/speed", block(t, 0.05, {0.0, 0.0}), t + 0.12);
+    h.monitor.tick(t + 0.12, h.out);
+  }
+  h.monitor.tick(kT0 + 10, h.out);  // 5 s of silence from a 10 Hz stream
+  auto states = h.on("alarm/sensor/winder-speed");
+  ASSERT_FALSE(states.empty());
+  EXPECT_TRUE(states.back()["active"].get<bool>());
+  EXPECT_FALSE(states.back()["acked"].get<bool>());
+  EXPECT_NE(states.back()["message"].get<std::string>().find("no samples"), std::string::npos);
+
+  h.out.clear();
+  h.send("cmd/alarm/ack", R"({"alarm": "sensor/winder-speed", "by": "shift-lead"})", kT0 + 11);
+  const auto replies = h.on("event/command");
+  ASSERT_EQ(replies.size(), 1u);
+  EXPECT_TRUE(replies[0]["ok"].get<bool>());
+  states = h.on("alarm/sensor/winder-speed");
+  ASSERT_EQ(states.size(), 1u);
+  EXPECT_TRUE(states[0]["active"].get<bool>());
+  EXPECT_TRUE(states[0]["acked"].get<bool>());
+  const auto events = h.on("event/alarm");
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0]["cause"], "ack");
+  EXPECT_EQ(events[0]["by"], "shift-lead");
+  ASSERT_TRUE(h.out.size() >= 2);
+  for (const auto& m : h.out) {
+    if (m.topic == h.topic("event/alarm")) {
+      EXPECT_TRUE(m.event_id.has_value());
+    }
+  }
+}
+
+// An absurd value is flagged by sensor health and never reaches the estimators: the tension
+// estimate goes invalid instead of reporting 1e6 MPa times the piston area.
+TEST(Monitor, OutOfRangeValuesNeverBecomePhysicalValues) {
+  Harness h;
+  for (int i = 0; i < 30; ++i) {
+    const double t = kT0 + 0.2 * i;
+    for (int k = 1; k <= 4; ++k) {
+      const double p = (i == 29 && k == 2) ? 1e6 : 6.44;
+      h.send("in/equalizer/" + std::to_string(k) + "/pressure", block(t, 0.02, std::vector<double>(10, p)), t + 0.21);
+    }
+    h.monitor.tick(t + 0.21, h.out);
+  }
+  h.monitor.tick(kT0 + 7, h.out);
+  const auto tension = h.on("estimate/tension");
+  ASSERT_FALSE(tension.empty());
+  for (const auto& e : tension) {
+    if (!e["valid"].get<bool>()) continue;
+    EXPECT_LT(e["mean_tension_n"].get<double>(), 140e3) << e.dump();
+  }
+  EXPECT_FALSE(tension.back()["valid"].get<bool>());
+  const auto sensor = h.on("alarm/sensor/cylinder-2-pressure");
+  ASSERT_FALSE(sensor.empty());
+  EXPECT_TRUE(sensor.back()["active"].get<bool>());
+}
+
+TEST(Monitor, RestoredAlarmsKeepTheirStateAndIds) {
+  alarm::EngineSnapshot saved;
+  std::uint64_t last_id = 0;
+  {
+    Harness h;
+    for (int i = 0; i < 20; ++i) h.send("in/winder/speed", block(kT0 + 0.1 * i, 0.05, {0, 0}), kT0 + 0.1 * i + 0.1);
+    h.monitor.tick(kT0 + 10, h.out);
+    for (const auto& m : h.out) if (m.event_id) last_id = std::max(last_id, *m.event_id);
+    ASSERT_GT(last_id, 0u);
+    saved = h.monitor.alarm_snapshot();
+  }
+  Harness h2;
+  EXPECT_TRUE(h2.monitor.restore_alarms(saved).empty());
+  bool active = false;
+  for (const auto& m : h2.monitor.alarm_states()) {
+    if (m.topic != h2.topic("alarm/sensor/winder-speed")) continue;
+    active = nlohmann::json::parse(m.payload)["active"].get<bool>();
+  }
+  EXPECT_TRUE(active);
+  h2.send("cmd/alarm/ack", R"({"alarm": "sensor/winder-speed"})", kT0 + 20);
+  for (const auto& m : h2.out) {
+    if (m.event_id) {
+      EXPECT_GT(*m.event_id, last_id);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace catenary::service
