@@ -296,6 +296,7 @@ std::optional<DaemonConfig> load_daemon_config(const std::string& file, std::str
   read_alarms(top, c);
   c.state_dir = resolve(base, top.string("state_dir", false).value_or("/var/lib/catenaryd"));
   c.log_level = top.choice("log_level", {"trace", "debug", "info", "warn", "error"}, false).value_or("info");
+  c.event_clock = top.choice("clock", {"wall", "event"}, false).value_or("wall") == "event";
   top.finish();
 
   // Cross-checks that need the whole configuration.

@@ -114,8 +114,9 @@ void Monitor::publish(const std::string& suffix, const json& payload, bool retai
   out.push_back({topic(suffix), alarm::dump_payload(payload), retain, std::nullopt});
 }
 
-void Monitor::on_message(std::string_view t, std::string_view payload, double now_s,
+void Monitor::on_message(std::string_view t, std::string_view payload, double wall_s,
                          std::vector<OutMessage>& out) {
+  const double now_s = clock(wall_s);
   ++counters_.messages;
   if (!start_s_) start_s_ = now_s;
   const std::string cmd_prefix = config_.topic_prefix + "/cmd/";
@@ -125,7 +126,17 @@ void Monitor::on_message(std::string_view t, std::string_view payload, double no
   }
   const ingest::MessageOutcome outcome =
       ingest::ingest_message(ingestor_, t, payload, now_s, config_.decode);
-  if (outcome.accepted && outcome.route) feed_estimators(*outcome.route, outcome.push.samples);
+  if (outcome.accepted && outcome.route) {
+    feed_estimators(*outcome.route, outcome.push.samples);
+    if (config_.event_clock) observe_event_time(*outcome.route, wall_s);
+  }
+}
+
+// Event-clock mode: the lead only grows, and a block is never more than the buffer's
+// max_future_s ahead of the clock (later ones are refused), so one bad clock cannot run away.
+void Monitor::observe_event_time(const ingest::Route& route, double wall_s) {
+  const auto latest = ingestor_.buffer(route.slot).latest_time_s();
+  if (latest && *latest - wall_s > lead_s_) lead_s_ = *latest - wall_s;
 }
 
 // Hands the samples just stored for a channel to its estimator, run by run of present
@@ -249,19 +260,22 @@ std::vector<OutMessage> Monitor::alarm_states() const {
   return out;
 }
 
-void Monitor::tick(double now_s, std::vector<OutMessage>& out) {
+void Monitor::tick(double wall_s, std::vector<OutMessage>& out) {
+  const double now_s = clock(wall_s);
   if (!start_s_) start_s_ = now_s;
-  poll_predictions(now_s, out);
+  take_prediction(now_s, out);
   if (last_tick_s_ && now_s - *last_tick_s_ < config_.estimation.publish_interval_s) return;
   last_tick_s_ = now_s;
   ++counters_.ticks;
   estimate_and_publish(now_s, out);
   evaluate_alarms(now_s, out);
   schedule_prediction(now_s);
-  poll_predictions(now_s, out);
+  take_prediction(now_s, out);
 }
 
-void Monitor::poll_predictions(double now_s, std::vector<OutMessage>& out) {
+void Monitor::poll_predictions(double wall_s, std::vector<OutMessage>& out) { take_prediction(clock(wall_s), out); }
+
+void Monitor::take_prediction(double now_s, std::vector<OutMessage>& out) {
   if (auto result = predictor_.take()) apply_prediction(*result, now_s, out);
 }
 
@@ -404,11 +418,18 @@ void Monitor::evaluate_alarms(double now_s, std::vector<OutMessage>& out) {
     channel_ok[slot(h.channel)] = h.valid;
     std::string detail;
     bool fault = false;
+    bool waiting = false;  // a required channel not heard from yet, within the grace
     for (const auto& p : h.problems) {
-      if (p.kind == ingest::HealthProblemKind::kNeverReceived && (optional_input(h.channel.kind) || in_grace)) continue;
+      if (p.kind == ingest::HealthProblemKind::kNeverReceived && !optional_input(h.channel.kind) && in_grace) {
+        waiting = true;
+        continue;
+      }
+      if (p.kind == ingest::HealthProblemKind::kNeverReceived && optional_input(h.channel.kind)) continue;
       fault = true;
       detail += (detail.empty() ? "" : "; ") + p.message;
     }
+    // While waiting, the alarm keeps the state it has (restored after a restart, say).
+    if (waiting && !fault) continue;
     update_alarm(alarm::sensor_id(h.name), fault ? 1.0 : 0.0, now_s, out, detail);
   }
 

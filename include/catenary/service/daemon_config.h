@@ -61,6 +61,10 @@ struct DaemonConfig {
   std::vector<alarm::AlarmRule> rules;   // one per alarm identity of the hoist
   std::string state_dir;
   std::string log_level = "info";        // trace, debug, info, warn, error
+  // "wall" (default): the clock for staleness and alarm times is the caller's (the wall
+  // clock live). "event": it runs ahead to the newest sample time when the samples run
+  // ahead of it, for feeding a recorded log through a broker faster than real time.
+  bool event_clock = false;
 };
 
 // Reads and validates a configuration file. Relative paths in it (hoist file, TLS files,

@@ -83,6 +83,7 @@ class Monitor {
   void estimate_and_publish(double now_s, std::vector<OutMessage>& out);
   void evaluate_alarms(double now_s, std::vector<OutMessage>& out);
   void schedule_prediction(double now_s);
+  void take_prediction(double now_s, std::vector<OutMessage>& out);
   void apply_prediction(const PredictionResult& result, double now_s, std::vector<OutMessage>& out);
   void emit(const std::vector<alarm::AlarmTransition>& transitions, std::vector<OutMessage>& out);
   void update_alarm(const alarm::AlarmId& id, double value, double now_s,
@@ -120,6 +121,11 @@ class Monitor {
   std::optional<PredictionRequest> last_request_;
   std::optional<double> last_submit_s_;
   std::uint64_t next_sequence_ = 1;
+
+  // The clock: the caller's, plus in event-clock mode the lead of the newest sample over it.
+  double clock(double now_s) const { return now_s + lead_s_; }
+  void observe_event_time(const ingest::Route& route, double now_s);
+  double lead_s_ = 0;
 
   std::optional<double> start_s_;
   std::optional<double> last_tick_s_;

@@ -1,0 +1,132 @@
+// catenaryd, the live service: wires the configuration, the alarm state store and outbox, the
+// background predictor, the monitoring pipeline (service::Monitor) and the MQTT client, and
+// talks to systemd (READY, STATUS, WATCHDOG, STOPPING). Design: docs/daemon.md.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "catenary/alarm/outbox.h"
+#include "catenary/alarm/state_store.h"
+#include "catenary/ingest/rejection.h"
+#include "catenary/mqtt/client.h"
+#include "catenary/service/daemon_config.h"
+#include "catenary/service/monitor.h"
+#include "catenary/service/predictor.h"
+
+namespace spdlog {
+class logger;
+}
+
+namespace catenary::daemon {
+
+// Exit codes of catenaryd.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;      // runtime failure (state directory, credentials, ...)
+inline constexpr int kExitUsage = 2;        // bad command line or configuration
+
+// The logger every part of the daemon uses: stderr; without timestamps and with sd-daemon
+// priority prefixes ("<3>") when run by systemd (JOURNAL_STREAM or INVOCATION_ID set), which
+// adds its own; with timestamps otherwise. `level` as in the configuration ("info", ...).
+std::shared_ptr<spdlog::logger> make_logger(const std::string& level);
+
+// SIGTERM/SIGINT request a stop, SIGHUP a reload; the handlers only set atomic flags that
+// Daemon::run() polls. SIGPIPE is ignored.
+void install_signal_handlers();
+
+struct Counters {
+  std::uint64_t loop_iterations = 0;
+  std::uint64_t published = 0;         // accepted by the client
+  std::uint64_t publish_rejected = 0;
+  std::uint64_t outbox_added = 0;
+  std::uint64_t outbox_failures = 0;   // add() or mark_delivered() could not write
+  std::uint64_t state_saves = 0;
+  std::uint64_t state_save_failures = 0;
+  std::uint64_t reconnect_republishes = 0;
+  std::uint64_t reloads = 0;
+  std::uint64_t reloads_refused = 0;
+};
+
+class Daemon {
+ public:
+  // Loads and validates the configuration, opens the state directory (created 0700 when
+  // missing), the outbox and the saved alarm states (a bad state file is logged, kept aside
+  // as alarms.json.bad, and the daemon starts with fresh states), and builds the pipeline.
+  // nullptr with `error` and `exit_code` (kExitUsage: configuration; kExitFailure: state
+  // directory, outbox, password) when it cannot run.
+  static std::unique_ptr<Daemon> create(const std::string& config_file, std::string* error,
+                                        int* exit_code);
+  ~Daemon();
+  Daemon(const Daemon&) = delete;
+  Daemon& operator=(const Daemon&) = delete;
+
+  // Starts the MQTT client, sends READY=1 and runs the main loop on the calling thread until
+  // a stop is requested (signal or request_stop()); then STOPPING=1, saves the alarm states
+  // and stops the client ("offline"). Returns the exit code.
+  int run();
+
+  // Async-signal-safe and thread-safe: only set flags.
+  void request_stop() { stop_requested_ = true; }
+  void request_reload() { reload_requested_ = true; }
+
+  const Counters& counters() const { return counters_; }  // main-loop thread only
+
+ private:
+  Daemon() = default;
+  bool init(const std::string& config_file, std::string* error, int* exit_code);
+  bool make_client(std::string* error);
+  void republish_after_connect();
+  void handle(std::vector<service::OutMessage>& out);
+  void publish_event(const std::string& topic, const std::string& payload, bool retain,
+                     std::uint64_t event_id);
+  void publish_plain(const service::OutMessage& m);
+  void on_delivered(int mid, bool ok, int reason);
+  void save_state();
+  void reload();
+  void periodic(double now_s);
+  std::string status_line() const;
+
+  // In dependency order: constructed top down, destroyed bottom up.
+  std::unique_ptr<service::DaemonConfig> config_;
+  std::shared_ptr<spdlog::logger> logger_;
+  std::unique_ptr<alarm::StateStore> store_;
+  std::unique_ptr<alarm::Outbox> outbox_;
+  std::unique_ptr<service::BackgroundPredictor> predictor_;
+  std::unique_ptr<service::Monitor> monitor_;
+
+  // Held across publish() and the recording of its mid, and in on_delivered (which may run
+  // on the network thread before publish() returns).
+  std::mutex delivery_mutex_;
+  std::map<int, std::uint64_t> in_flight_;  // mid -> event id
+
+  std::unique_ptr<mqtt::MqttClient> client_;  // last: its network thread uses the above
+
+  std::atomic<bool> stop_requested_{false};
+  std::atomic<bool> reload_requested_{false};
+  std::atomic<bool> connected_event_{false};    // set by on_connected, taken by the loop
+  std::atomic<std::uint64_t> delivery_failures_{0};
+  std::atomic<std::uint64_t> outbox_mark_failures_{0};
+  Counters counters_;
+
+  // Periodic bookkeeping (main loop).
+  double started_s_ = 0;
+  double last_tick_s_ = 0;
+  double last_status_s_ = 0;
+  double last_summary_s_ = 0;
+  double last_watchdog_s_ = 0;
+  std::uint64_t watchdog_usec_ = 0;
+  std::uint64_t last_ping_net_progress_ = 0;
+  std::uint64_t last_ping_loop_ = 0;
+  std::uint64_t last_predictions_completed_ = 0;
+  double predictor_busy_since_s_ = -1;
+  std::array<std::uint64_t, ingest::kRejectionCount> last_rejected_{};
+  std::uint64_t last_dropped_ = 0;
+};
+
+}  // namespace catenary::daemon

@@ -1,0 +1,13 @@
+# The live service: configuration, state directory, pipeline, MQTT and systemd wired together
+# (docs/daemon.md). The only target that links libsystemd.
+pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+find_package(spdlog REQUIRED)
+
+add_library(catenary_daemon daemon.cc)
+add_library(catenary::daemon ALIAS catenary_daemon)
+target_include_directories(catenary_daemon PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
+target_link_libraries(catenary_daemon
+  PUBLIC catenary::service catenary::mqtt catenary::alarm_store spdlog::spdlog Threads::Threads
+  PRIVATE PkgConfig::SYSTEMD catenary_warnings)
+target_compile_definitions(catenary_daemon PRIVATE CATENARY_VERSION="${PROJECT_VERSION}")
+target_compile_features(catenary_daemon PUBLIC cxx_std_20)

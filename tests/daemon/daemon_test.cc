@@ -1,0 +1,494 @@
+// catenaryd as a child process against a real mosquitto on loopback: status, commands,
+// restarts after SIGKILL, the outbox across a broker outage, reload on SIGHUP, --check-config.
+#include <fcntl.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "catenary/mqtt/client.h"
+#include "mosquitto_broker.h"
+
+extern char** environ;
+
+namespace catenary::test {
+namespace {
+
+using namespace std::chrono_literals;
+using nlohmann::json;
+
+constexpr const char* kBinary = CATENARYD_BINARY;
+constexpr auto kWait = 10s;  // bound on any single wait in these tests
+
+std::string read_text(const std::string& file) {
+  std::ifstream in(file);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void write_text(const std::string& file, const std::string& text) {
+  std::ofstream(file) << text;
+}
+
+// A configuration for the paper's hoist whose sensor alarms fire one second after start
+// (no sensor data comes: every required channel is "never received").
+json test_config(int port, const std::string& prefix, const std::string& state_dir) {
+  return {{"hoist_file", std::string(CATENARY_SOURCE_DIR) + "/config/hoists/yaoqiao.json"},
+          {"topic_prefix", prefix},
+          {"broker",
+           {{"host", "127.0.0.1"}, {"port", port}, {"client_id", "catenaryd-" + prefix.substr(5)},
+            {"keepalive_s", 5}, {"session_expiry_s", 600}, {"reconnect_min_s", 0.1},
+            {"reconnect_max_s", 0.5}}},
+          {"cylinders", {{"effective_area_m2", 0.0201}}},
+          {"estimation", {{"publish_interval_s", 0.2}, {"startup_grace_s", 1}}},
+          {"state_dir", state_dir},
+          {"log_level", "debug"}};
+}
+
+// catenaryd as a child process, output to a log file; killed (SIGKILL) by the destructor if
+// still running.
+class DaemonProcess {
+ public:
+  DaemonProcess(std::vector<std::string> args, std::string log, std::vector<std::string> extra_env = {})
+      : log_(std::move(log)) {
+    args.insert(args.begin(), kBinary);
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 1, log_.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    posix_spawn_file_actions_adddup2(&fa, 1, 2);
+    std::vector<std::string> env_strings = std::move(extra_env);
+    for (char** e = environ; *e; ++e) {
+      const std::string v = *e;
+      if (v.rfind("NOTIFY_SOCKET=", 0) != 0 && v.rfind("WATCHDOG_", 0) != 0) env_strings.push_back(v);
+    }
+    std::vector<char*> envp;
+    for (auto& e : env_strings) envp.push_back(e.data());
+    envp.push_back(nullptr);
+    if (posix_spawn(&pid_, kBinary, &fa, nullptr, argv.data(), envp.data()) != 0) pid_ = -1;
+    posix_spawn_file_actions_destroy(&fa);
+  }
+  ~DaemonProcess() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGKILL);
+      wait(5s);
+    }
+  }
+  DaemonProcess(const DaemonProcess&) = delete;
+  DaemonProcess& operator=(const DaemonProcess&) = delete;
+
+  bool started() const { return pid_ > 0; }
+  void signal(int sig) const {
+    if (pid_ > 0) ::kill(pid_, sig);
+  }
+  // The exit status, or -1 (killed by a signal, or still running after `timeout`).
+  int wait(std::chrono::milliseconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (pid_ > 0) {
+      int status = 0;
+      const pid_t r = waitpid(pid_, &status, WNOHANG);
+      if (r == pid_) {
+        pid_ = -1;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+      }
+      if (std::chrono::steady_clock::now() >= deadline) return -1;
+      std::this_thread::sleep_for(10ms);
+    }
+    return -1;
+  }
+  bool running() {
+    if (pid_ <= 0) return false;
+    int status = 0;
+    return waitpid(pid_, &status, WNOHANG) == 0;
+  }
+  std::string log() const { return read_text(log_); }
+  bool log_contains(const std::string& text, std::chrono::milliseconds timeout) const {
+    return eventually([&] { return log().find(text) != std::string::npos; }, timeout);
+  }
+
+ private:
+  std::string log_;
+  pid_t pid_ = -1;
+};
+
+std::string unique_prefix() {
+  static int n = 0;
+  return "test/d" + std::to_string(getpid()) + "x" + std::to_string(++n);
+}
+
+json parse(const std::string& s) { return json::parse(s, nullptr, false); }
+
+// Event ids of the event/alarm messages received so far.
+std::set<std::uint64_t> event_ids(const std::vector<TestObserver::Received>& all, const std::string& topic) {
+  std::set<std::uint64_t> ids;
+  for (const auto& r : all) {
+    if (r.topic != topic) continue;
+    const json j = parse(r.payload);
+    if (j.is_object() && j.contains("id") && j["id"].is_number_unsigned()) ids.insert(j["id"].get<std::uint64_t>());
+  }
+  return ids;
+}
+
+// A NOTIFY_SOCKET stand-in: a unix datagram socket collecting what sd_notify() sends.
+class NotifySocket {
+ public:
+  explicit NotifySocket(std::string path) : path_(std::move(path)) {
+    fd_ = socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    sockaddr_un addr{};
+    addr.sun_family = AF_UNIX;
+    path_.copy(addr.sun_path, sizeof addr.sun_path - 1);
+    bind(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
+    thread_ = std::thread([this] {
+      char buf[4096];
+      while (true) {
+        const ssize_t n = recv(fd_, buf, sizeof buf, 0);
+        if (n <= 0) return;
+        std::lock_guard lock(mu_);
+        messages_.emplace_back(buf, static_cast<size_t>(n));
+      }
+    });
+  }
+  ~NotifySocket() {
+    shutdown(fd_, SHUT_RDWR);
+    thread_.join();
+    close(fd_);
+  }
+  const std::string& path() const { return path_; }
+  std::size_t count(const std::string& text) const {
+    std::lock_guard lock(mu_);
+    std::size_t n = 0;
+    for (const auto& m : messages_) n += m.find(text) != std::string::npos ? 1 : 0;
+    return n;
+  }
+  std::vector<std::string> messages() const {
+    std::lock_guard lock(mu_);
+    return messages_;
+  }
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+  mutable std::mutex mu_;
+  std::vector<std::string> messages_;
+  std::thread thread_;
+};
+
+class DaemonTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!MosquittoBroker::available()) GTEST_SKIP() << "no mosquitto binary";
+    std::filesystem::create_directories(dir_.file("state"));
+  }
+
+  std::string write_config(const json& config, const std::string& name = "catenaryd.json") {
+    const std::string file = dir_.file(name);
+    write_text(file, config.dump(2));
+    return file;
+  }
+
+  TempDir dir_{"catenaryd-test"};
+  std::string prefix_ = unique_prefix();
+};
+
+TEST_F(DaemonTest, PublishesStatusRaisesAlarmsTakesAnAckAndSaysOfflineOnStop) {
+  MosquittoBroker broker;
+  ASSERT_TRUE(broker.start());
+  TestObserver obs(broker.port(), "obs-" + prefix_.substr(5));
+  ASSERT_TRUE(obs.subscribe(prefix_ + "/#", 1));
+  // A corrupt state file from "an earlier run": logged, kept aside, fresh states.
+  write_text(dir_.file("state/alarms.json"), "{ not json");
+  const std::string config = write_config(test_config(broker.port(), prefix_, dir_.file("state")));
+  DaemonProcess d({"--config", config}, dir_.file("daemon.log"));
+  ASSERT_TRUE(d.started());
+
+  const auto online = obs.wait_for([&](const auto& m) { return m.topic == prefix_ + "/status" &&
+                                                              parse(m.payload).value("state", "") == "online"; },
+                                   kWait);
+  ASSERT_TRUE(online) << d.log();
+  // Live subscribers see retain = false (MQTT); a new subscriber gets the retained copy.
+  const auto retained_online = retained_payload(broker.port(), prefix_ + "/status", 5s);
+  ASSERT_TRUE(retained_online);
+  EXPECT_EQ(parse(*retained_online).value("state", ""), "online");
+  EXPECT_TRUE(parse(online->payload).contains("version"));
+  EXPECT_TRUE(parse(online->payload).contains("since"));
+  EXPECT_TRUE(std::filesystem::exists(dir_.file("state/alarms.json.bad")));
+  EXPECT_NE(d.log().find("alarms.json"), std::string::npos);
+
+  // The sensor alarm of the speed channel, which never comes, after the 1 s grace.
+  const std::string alarm_topic = prefix_ + "/alarm/sensor/winder-speed";
+  const auto raised = obs.wait_for([&](const auto& m) { return m.topic == alarm_topic &&
+                                                              parse(m.payload).value("active", false); },
+                                   kWait);
+  ASSERT_TRUE(raised) << d.log();
+  ASSERT_TRUE(retained_payload(broker.port(), alarm_topic, 5s));
+  EXPECT_FALSE(parse(raised->payload).value("acked", true));
+  // Bad input is counted and logged with its reason (the first at once, then rate-limited).
+  ASSERT_EQ(obs.publish(prefix_ + "/in/winder/speed", "not json", 1), 0);
+  EXPECT_TRUE(d.log_contains("bad input messages", kWait)) << d.log();
+  // Estimates flow (QoS 0, not retained).
+  ASSERT_TRUE(obs.wait_for_topic(prefix_ + "/estimate/health", kWait));
+
+  // The ack command reaches the monitor: an event/alarm transition with cause ack and a
+  // retained state acked = true.
+  ASSERT_EQ(obs.publish(prefix_ + "/cmd/alarm/ack", R"({"alarm":"sensor/winder-speed","by":"test"})", 1), 0);
+  const auto ack_event = obs.wait_for([&](const auto& m) {
+    const json j = parse(m.payload);
+    return m.topic == prefix_ + "/event/alarm" && j.value("subject", "") == "winder-speed" && j.value("cause", "") == "ack";
+  }, kWait);
+  ASSERT_TRUE(ack_event) << d.log();
+  EXPECT_FALSE(ack_event->retain);
+  const auto acked = obs.wait_for([&](const auto& m) {
+    const json j = parse(m.payload);
+    return m.topic == alarm_topic && j.value("active", false) && j.value("acked", false);
+  },
+                                  kWait);
+  ASSERT_TRUE(acked);
+  EXPECT_EQ(parse(acked->payload)["acked_by"], "test") << acked->payload;
+  const auto retained_acked = retained_payload(broker.port(), alarm_topic, 5s);
+  ASSERT_TRUE(retained_acked);
+  EXPECT_TRUE(parse(*retained_acked).value("acked", false)) << *retained_acked;
+  EXPECT_EQ(parse(*retained_acked).value("state", ""), "ack_active");
+  const auto reply = obs.wait_for_topic(prefix_ + "/event/command", kWait);
+  ASSERT_TRUE(reply);
+  EXPECT_TRUE(parse(reply->payload).value("ok", false));
+
+  // A clean stop publishes the retained "offline" itself and exits 0.
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(kWait), 0) << d.log();
+  const auto offline = retained_payload(broker.port(), prefix_ + "/status", 5s);
+  ASSERT_TRUE(offline);
+  EXPECT_EQ(parse(*offline).value("state", ""), "offline");
+  EXPECT_TRUE(std::filesystem::exists(dir_.file("state/alarms.json")));
+}
+
+TEST_F(DaemonTest, SigkillThenRestartKeepsAlarmStatesAndNeverReusesEventIds) {
+  MosquittoBroker broker;
+  ASSERT_TRUE(broker.start());
+  const std::string config = write_config(test_config(broker.port(), prefix_, dir_.file("state")));
+  const std::string events = prefix_ + "/event/alarm";
+  std::uint64_t first_max = 0;
+  {
+    TestObserver obs(broker.port(), "obs1-" + prefix_.substr(5));
+    ASSERT_TRUE(obs.subscribe(prefix_ + "/#", 1));
+    DaemonProcess d({"--config", config}, dir_.file("daemon1.log"));
+    ASSERT_TRUE(obs.wait_for([&](const auto& m) {
+      return m.topic == prefix_ + "/alarm/sensor/drum-deflection" && parse(m.payload).value("active", false);
+    }, kWait)) << d.log();
+    ASSERT_EQ(obs.publish(prefix_ + "/cmd/alarm/ack", R"({"alarm":"sensor/drum-deflection"})", 1), 0);
+    ASSERT_TRUE(obs.wait_for([&](const auto& m) {
+      return m.topic == events && parse(m.payload).value("cause", "") == "ack";
+    }, kWait)) << d.log();
+    std::this_thread::sleep_for(300ms);  // let the daemon save and the broker settle
+    d.signal(SIGKILL);
+    EXPECT_EQ(d.wait(kWait), -1);
+    const auto ids = event_ids(obs.received(), events);
+    ASSERT_FALSE(ids.empty());
+    first_max = *ids.rbegin();
+  }
+  // The broker published the will.
+  const auto status = retained_payload(broker.port(), prefix_ + "/status", 5s);
+  ASSERT_TRUE(status);
+  EXPECT_EQ(parse(*status).value("state", ""), "offline");
+
+  TestObserver obs(broker.port(), "obs2-" + prefix_.substr(5));
+  ASSERT_TRUE(obs.subscribe(prefix_ + "/#", 1));
+  DaemonProcess d({"--config", config}, dir_.file("daemon2.log"));
+  // The acknowledged state survived the kill (republished on connection).
+  ASSERT_TRUE(obs.wait_for([&](const auto& m) {
+    const json j = parse(m.payload);
+    return m.topic == prefix_ + "/alarm/sensor/drum-deflection" && j.value("active", false) && j.value("acked", false);
+  }, kWait)) << d.log();
+  // New transitions get ids above every id of the first run.
+  ASSERT_EQ(obs.publish(prefix_ + "/cmd/alarm/ack", R"({"alarm":"sensor/winder-speed"})", 1), 0);
+  const auto ev = obs.wait_for([&](const auto& m) {
+    const json j = parse(m.payload);
+    return m.topic == events && j.value("cause", "") == "ack" && j.value("subject", "") == "winder-speed";
+  }, kWait);
+  ASSERT_TRUE(ev) << d.log();
+  EXPECT_GT(parse(ev->payload).value("id", std::uint64_t{0}), first_max);
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(kWait), 0);
+}
+
+TEST_F(DaemonTest, EventsRaisedWhileTheBrokerIsDownArriveAfterItReturnsEvenAcrossAKill) {
+  BrokerOptions bo;
+  bo.persistence = true;
+  MosquittoBroker broker(bo);
+  ASSERT_TRUE(broker.start());
+  const std::string events = prefix_ + "/event/alarm";
+
+  // A persistent-session subscriber (fixed id, session expiry, reconnects by itself).
+  mqtt::Options so;
+  so.host = "127.0.0.1";
+  so.port = broker.port();
+  so.client_id = "sub-" + prefix_.substr(5);
+  so.session_expiry_s = 600;
+  so.backoff.min_s = 0.1;
+  so.backoff.max_s = 0.5;
+  so.subscriptions = {{events, 1}};
+  mqtt::MqttClient sub(so);
+  std::string error;
+  ASSERT_TRUE(sub.start(&error)) << error;
+  ASSERT_TRUE(eventually([&] { return sub.connected(); }, kWait));
+  std::this_thread::sleep_for(200ms);  // the SUBACK
+  ASSERT_TRUE(broker.stop());
+
+  // The daemon starts with the broker down, raises its sensor alarms (outbox only), and is
+  // killed; a second run, still without broker, must publish them once the broker returns.
+  const std::string config = write_config(test_config(broker.port(), prefix_, dir_.file("state")));
+  {
+    DaemonProcess d({"--config", config}, dir_.file("daemon1.log"));
+    ASSERT_TRUE(d.log_contains("cylinder-4-pressure", kWait)) << d.log();
+    std::this_thread::sleep_for(500ms);
+    d.signal(SIGKILL);
+    d.wait(kWait);
+  }
+  DaemonProcess d({"--config", config}, dir_.file("daemon2.log"));
+  ASSERT_TRUE(d.log_contains("alarm events from an earlier run are pending", kWait)) << d.log();
+  ASSERT_TRUE(broker.start());
+
+  // The retained states tell the largest event id issued (each state carries the id of the
+  // transition that made it): every id from 1 to it must arrive.
+  std::uint64_t max_id = 0;
+  {
+    TestObserver states(broker.port(), "states-" + prefix_.substr(5));
+    ASSERT_TRUE(states.subscribe(prefix_ + "/alarm/#", 1));
+    ASSERT_TRUE(eventually([&] { return states.received().size() >= 41; }, kWait));  // the paper's hoist: 41 alarms
+    for (const auto& m : states.received()) max_id = std::max(max_id, parse(m.payload).value("event_id", std::uint64_t{0}));
+  }
+  ASSERT_GE(max_id, 10u);  // one transition per required sensor channel at least
+  std::set<std::uint64_t> ids;
+  const auto got_all = eventually([&] {
+    while (auto m = sub.pop_message(0ms)) {
+      const json j = parse(m->payload);
+      if (j.is_object() && j.contains("id")) ids.insert(j["id"].get<std::uint64_t>());
+    }
+    return ids.size() == max_id;
+  }, 20s);
+  ASSERT_TRUE(got_all) << "ids received: " << ids.size() << " of " << max_id << "\n" << d.log();
+  EXPECT_EQ(*ids.begin(), 1u);
+  EXPECT_EQ(*ids.rbegin(), max_id);
+  sub.stop();
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(kWait), 0) << d.log();
+  EXPECT_NE(d.log().find("0 alarm events pending"), std::string::npos) << d.log();
+}
+
+TEST_F(DaemonTest, SighupWithABadFileKeepsRunningAndWithAGoodOneReloads) {
+  MosquittoBroker broker;
+  ASSERT_TRUE(broker.start());
+  json good = test_config(broker.port(), prefix_, dir_.file("state"));
+  const std::string config = write_config(good);
+  DaemonProcess d({"--config", config}, dir_.file("daemon.log"));
+  ASSERT_TRUE(d.log_contains("running", kWait)) << d.log();
+
+  json bad = good;
+  bad["estimation"]["startup_grace_s"] = "soon";
+  bad["broker"]["port"] = 0;
+  write_config(bad);
+  d.signal(SIGHUP);
+  ASSERT_TRUE(d.log_contains("reload refused", kWait)) << d.log();
+  EXPECT_NE(d.log().find("/estimation/startup_grace_s"), std::string::npos) << d.log();
+  EXPECT_NE(d.log().find("/broker/port"), std::string::npos) << d.log();
+  std::this_thread::sleep_for(300ms);
+  EXPECT_TRUE(d.running());
+  const auto status = retained_payload(broker.port(), prefix_ + "/status", 5s);
+  ASSERT_TRUE(status);
+  EXPECT_EQ(parse(*status).value("state", ""), "online");
+
+  // A good file with other alarm limits (same broker): reloaded without reconnecting.
+  good["alarms"] = {{"imbalance", {{"warning", 8}, {"alarm", 12}, {"critical", 25}}}};
+  write_config(good);
+  d.signal(SIGHUP);
+  ASSERT_TRUE(d.log_contains("configuration reloaded", kWait)) << d.log();
+  EXPECT_EQ(d.log().find("reconnecting"), std::string::npos);
+  EXPECT_TRUE(d.running());
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(kWait), 0) << d.log();
+}
+
+TEST_F(DaemonTest, NotifiesSystemdReadyStatusWatchdogAndStoppingEvenWithTheBrokerDown) {
+  MosquittoBroker broker;  // never started: READY=1 must not wait for it
+  NotifySocket notify(dir_.file("notify.sock"));
+  const std::string config = write_config(test_config(broker.port(), prefix_, dir_.file("state")));
+  DaemonProcess d({"--config", config}, dir_.file("daemon.log"),
+                  {"NOTIFY_SOCKET=" + notify.path(), "WATCHDOG_USEC=600000"});
+  ASSERT_TRUE(eventually([&] { return notify.count("READY=1") == 1; }, kWait)) << d.log();
+  EXPECT_GE(notify.count("STATUS=not connected"), 1u);
+  // Pings at half the period (0.3 s): the network thread retries, the loop runs.
+  EXPECT_TRUE(eventually([&] { return notify.count("WATCHDOG=1") >= 4; }, kWait)) << d.log();
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(kWait), 0) << d.log();
+  EXPECT_EQ(notify.count("STOPPING=1"), 1u);
+}
+
+TEST_F(DaemonTest, ReloadWithOtherBrokerSettingsMovesToTheNewBroker) {
+  MosquittoBroker first, second;
+  ASSERT_TRUE(first.start());
+  ASSERT_TRUE(second.start());
+  json config = test_config(first.port(), prefix_, dir_.file("state"));
+  const std::string file = write_config(config);
+  DaemonProcess d({"--config", file}, dir_.file("daemon.log"));
+  ASSERT_TRUE(eventually([&] {
+    const auto s = retained_payload(first.port(), prefix_ + "/status", 1s);
+    return s && parse(*s).value("state", "") == "online";
+  }, kWait)) << d.log();
+  config["broker"]["port"] = second.port();
+  write_config(config);
+  d.signal(SIGHUP);
+  ASSERT_TRUE(d.log_contains("reconnecting", kWait)) << d.log();
+  const auto online = retained_payload(second.port(), prefix_ + "/status", kWait);
+  ASSERT_TRUE(online) << d.log();
+  EXPECT_EQ(parse(*online).value("state", ""), "online");
+  // The alarm states are there on the new broker too (republished on connection).
+  EXPECT_TRUE(retained_payload(second.port(), prefix_ + "/alarm/sensor/winder-speed", kWait));
+  const auto old = retained_payload(first.port(), prefix_ + "/status", 5s);
+  ASSERT_TRUE(old);
+  EXPECT_EQ(parse(*old).value("state", ""), "offline");
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(kWait), 0) << d.log();
+}
+
+TEST_F(DaemonTest, CheckConfigAcceptsTheBundledFileAndNamesTheKeyPathOfABrokenOne) {
+  const std::string ok_log = dir_.file("ok.log");
+  EXPECT_EQ(run_command({kBinary, "--check-config", std::string(CATENARY_SOURCE_DIR) + "/config/catenaryd.json"}, ok_log), 0)
+      << read_text(ok_log);
+  EXPECT_NE(read_text(ok_log).find(": ok:"), std::string::npos) << read_text(ok_log);
+
+  json bad = test_config(1883, prefix_, dir_.file("state"));
+  bad["estimation"]["startup_grace_s"] = -5;
+  bad["prediction"] = {{"modes", "many"}};
+  const std::string file = write_config(bad, "bad.json");
+  const std::string bad_log = dir_.file("bad.log");
+  EXPECT_EQ(run_command({kBinary, "--check-config", file}, bad_log), 2);
+  EXPECT_NE(read_text(bad_log).find("/estimation/startup_grace_s"), std::string::npos) << read_text(bad_log);
+  EXPECT_NE(read_text(bad_log).find("/prediction/modes"), std::string::npos) << read_text(bad_log);
+
+  // Running on a bad file is a configuration error too; a bad option is a usage error.
+  EXPECT_EQ(run_command({kBinary, "--config", file}, dir_.file("run.log")), 2);
+  EXPECT_EQ(run_command({kBinary, "--no-such-option"}, dir_.file("usage.log")), 2);
+  EXPECT_EQ(run_command({kBinary, "--version"}, dir_.file("version.log")), 0);
+  EXPECT_NE(read_text(dir_.file("version.log")).find("catenaryd"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace catenary::test

@@ -1,0 +1,94 @@
+// catenaryd: the condition-monitoring daemon (docs/daemon.md). A thin main over
+// catenary::daemon; exit codes 0 ok, 1 runtime failure, 2 usage or configuration error.
+#include <cstdio>
+#include <iostream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "catenary/daemon/daemon.h"
+#include "catenary/mqtt/password_file.h"
+#include "catenary/service/daemon_config.h"
+#include "catenary/service/replay.h"
+
+namespace {
+
+using catenary::daemon::kExitFailure;
+using catenary::daemon::kExitOk;
+using catenary::daemon::kExitUsage;
+
+int check_config(const std::string& file) {
+  std::string error;
+  const auto config = catenary::service::load_daemon_config(file, &error);
+  if (!config) {
+    std::cerr << error << (error.empty() || error.back() != '\n' ? "\n" : "");
+    return kExitUsage;
+  }
+  bool ok = true;
+  std::string why;
+  if (!config->broker.validate(&why)) {
+    std::cerr << file << ": /broker: " << why << (why.empty() || why.back() != '\n' ? "\n" : "");
+    ok = false;
+  }
+  if (!config->password_file.empty() && !catenary::mqtt::read_password_file(config->password_file, &why)) {
+    std::cerr << file << ": /broker/password_file: " << why << "\n";
+    ok = false;
+  }
+  if (!ok) return kExitUsage;
+  std::cout << file << ": ok: hoist " << config->hoist.site << "/" << config->hoist.hoist << " ("
+            << config->hoist.rope_count() << " ropes), prefix " << config->topic_prefix << ", broker "
+            << config->broker.host << ":" << config->broker.port << ", " << config->rules.size()
+            << " alarms, state in " << config->state_dir << "\n";
+  return kExitOk;
+}
+
+int replay(const std::string& config_file, const std::string& log, const std::string& out) {
+  std::string error;
+  const auto config = catenary::service::load_daemon_config(config_file, &error);
+  if (!config) {
+    std::cerr << error << "\n";
+    return kExitUsage;
+  }
+  const int rc = catenary::service::run_replay(*config, log, out, &error);
+  if (rc != 0 && !error.empty()) std::cerr << "catenaryd: " << error << "\n";
+  return rc;
+}
+
+int run(const std::string& config_file) {
+  catenary::daemon::install_signal_handlers();
+  std::string error;
+  int code = kExitFailure;
+  auto daemon = catenary::daemon::Daemon::create(config_file, &error, &code);
+  if (!daemon) {
+    std::cerr << "catenaryd: " << error << (error.empty() || error.back() != '\n' ? "\n" : "");
+    return code;
+  }
+  return daemon->run();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"catenaryd " CATENARY_VERSION
+               ": condition monitoring of multi-rope friction hoist catenaries over MQTT"};
+  app.set_version_flag("--version", std::string("catenaryd ") + CATENARY_VERSION);
+  std::string config_file = "/etc/catenaryd/catenaryd.json";
+  std::string check_file, log_file, out_file;
+  app.add_option("--config", config_file, "configuration file (run, --replay)")->capture_default_str();
+  auto* check = app.add_option("--check-config", check_file,
+                               "validate a configuration file: every problem with its key path, exit 2 if bad");
+  auto* replay_opt = app.add_option("--replay", log_file,
+                                    "replay a recorded log (JSON Lines) through the pipeline, no broker");
+  app.add_option("--out", out_file, "with --replay: write the published messages here (default stdout)")
+      ->needs(replay_opt);
+  check->excludes(replay_opt);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? kExitOk : kExitUsage;
+  }
+  if (!check_file.empty()) return check_config(check_file);
+  if (*replay_opt) return replay(config_file, log_file, out_file);
+  return run(config_file);
+}
