@@ -11,6 +11,13 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(CATENARY_WERROR "Treat warnings as errors" OFF)
+# For a build on the machine that runs it (tools/setup turns it on): the model's 8x8 blocks
+# use AVX2/FMA where the CPU has them. Off for binaries meant for other machines.
+option(CATENARY_NATIVE "Optimise for this machine's CPU (-march=native)" OFF)
+if(CATENARY_NATIVE)
+  # ISO C++ mode turns floating-point contraction off; allow the fused multiply-adds.
+  add_compile_options(-march=native -ffp-contract=fast)
+endif()
 option(CATENARY_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
 option(CATENARY_BUILD_BENCHMARKS "Build the Google Benchmarks" ${PROJECT_IS_TOP_LEVEL})
 

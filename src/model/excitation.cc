@@ -5,13 +5,25 @@
 
 namespace catenary::model {
 
-namespace {
-// Orders up to this are reached by powers of e^{i theta}; higher ones call sin/cos directly.
-constexpr int kMaxRecurrenceOrder = 16;
-}  // namespace
+WheelAngle WheelAngle::of(double theta, double rate, double accel, double sin_t, double cos_t,
+                          int max_order) {
+  WheelAngle w;
+  w.theta_rad = theta;
+  w.rate_rad_per_s = rate;
+  w.accel_rad_per_s2 = accel;
+  w.tabulated = std::clamp(max_order, 1, kMaxTabulatedOrder);
+  // e^{i n theta} by repeated multiplication, in plain real arithmetic.
+  w.cos_n[1] = cos_t;
+  w.sin_n[1] = sin_t;
+  for (int n = 2; n <= w.tabulated; ++n) {
+    w.cos_n[n] = w.cos_n[n - 1] * cos_t - w.sin_n[n - 1] * sin_t;
+    w.sin_n[n] = w.sin_n[n - 1] * cos_t + w.cos_n[n - 1] * sin_t;
+  }
+  return w;
+}
 
-WheelAngle WheelAngle::of(double theta, double rate, double accel) {
-  return {theta, rate, accel, std::sin(theta), std::cos(theta)};
+WheelAngle WheelAngle::of(double theta, double rate, double accel, int max_order) {
+  return of(theta, rate, accel, std::sin(theta), std::cos(theta), max_order);
 }
 
 GrooveExcitation::GrooveExcitation(std::vector<Harmonic> harmonics)
@@ -25,24 +37,13 @@ GrooveExcitation::GrooveExcitation(std::vector<Harmonic> harmonics)
 
 GrooveMotion GrooveExcitation::at(const WheelAngle& w) const {
   GrooveMotion m;
-  if (harmonics_.empty()) return m;
-  // e^{i n theta} for n = 0..max: (cos n theta, sin n theta) by repeated multiplication.
-  // Plain real arithmetic: std::complex multiplication adds NaN/Inf recovery we do not need.
-  double cos_n[kMaxRecurrenceOrder + 1], sin_n[kMaxRecurrenceOrder + 1];
-  const int top = std::min(max_order_, kMaxRecurrenceOrder);
-  cos_n[0] = 1.0;
-  sin_n[0] = 0.0;
-  for (int n = 1; n <= top; ++n) {
-    cos_n[n] = cos_n[n - 1] * w.cos_theta - sin_n[n - 1] * w.sin_theta;
-    sin_n[n] = sin_n[n - 1] * w.cos_theta + cos_n[n - 1] * w.sin_theta;
-  }
   for (size_t k = 0; k < harmonics_.size(); ++k) {
     const Harmonic& h = harmonics_[k];
     const double n = h.order;
     double sn, cn;  // sin and cos of n theta
-    if (h.order <= kMaxRecurrenceOrder) {
-      sn = sin_n[h.order];
-      cn = cos_n[h.order];
+    if (h.order <= w.tabulated) {
+      sn = w.sin_n[h.order];
+      cn = w.cos_n[h.order];
     } else {
       sn = std::sin(n * w.theta_rad);
       cn = std::cos(n * w.theta_rad);

@@ -33,6 +33,16 @@ class NewmarkIntegrator::Kernel {
   virtual double output() const = 0;
 };
 
+namespace {
+// y = A x as a sum of A's columns scaled by x's entries: contiguous column loads that
+// vectorise, where a coefficient-wise product would walk A's rows with a stride.
+template <typename M, typename X, typename Y>
+inline void columns_times(const M& a, const X& x, Y& y) {
+  y = a.col(0) * x(0);
+  for (Eigen::Index k = 1; k < a.cols(); ++k) y += a.col(k) * x(k);
+}
+}  // namespace
+
 template <int kOdd, int kEven>
 class NewmarkIntegrator::SizedKernel final : public NewmarkIntegrator::Kernel {
   using VecO = Eigen::Matrix<double, kOdd, 1>;
@@ -66,8 +76,8 @@ class NewmarkIntegrator::SizedKernel final : public NewmarkIntegrator::Kernel {
     fill(j_e_, ne_, 2, [](int j) { return double(j); });
     fill(inv_jpi_o_, no_, 1, [](int j) { return 1.0 / (j * pi); });
     fill(inv_jpi_e_, ne_, 2, [](int j) { return 1.0 / (j * pi); });
-    for (VecO* v : {&q_o_, &v_o_, &a_o_, &d_o_, &cd_o_, &r_o_, &x_o_, &shape_o_}) v->setZero(no_);
-    for (VecE* v : {&q_e_, &v_e_, &a_e_, &d_e_, &cd_e_, &r_e_, &x_e_, &shape_e_}) v->setZero(ne_);
+    for (VecO* v : {&q_o_, &v_o_, &a_o_, &d_o_, &inv_d_o_, &cd_o_, &r_o_, &x_o_, &shape_o_}) v->setZero(no_);
+    for (VecE* v : {&q_e_, &v_e_, &a_e_, &d_e_, &inv_d_e_, &cd_e_, &r_e_, &x_e_, &shape_e_}) v->setZero(ne_);
   }
 
   void start(const Eigen::VectorXd& q, const Eigen::VectorXd& v, const Eigen::VectorXd& a) override {
@@ -114,24 +124,27 @@ class NewmarkIntegrator::SizedKernel final : public NewmarkIntegrator::Kernel {
 
     // K_eff = D + s G:  D_j = (P - rho c^2)(j pi)^2/(2L) + a1 c_j + a0 M,  s = rho c' + a1 2 rho c.
     const double net = s.tension_n - rho_ * c * c;
-    d_o_ = net * j2_o_;
-    d_e_ = net * j2_e_;
+    const double am = a0 * m_;
     if (zeta_ > 0) {
       const double w1 = exact_circular_frequency_rad_per_s(1, s.tension_n, c, rho_, length_);
       const double damp = 2.0 * zeta_ * w1 * m_;  // c_j = 2 zeta (j w1) M_jj
       cd_o_ = damp * j_o_;
       cd_e_ = damp * j_e_;
-      d_o_ += a1 * cd_o_;
-      d_e_ += a1 * cd_e_;
+      d_o_ = (net * j2_o_ + a1 * cd_o_).array() + am;
+      d_e_ = (net * j2_e_ + a1 * cd_e_).array() + am;
+    } else {
+      d_o_ = (net * j2_o_).array() + am;
+      d_e_ = (net * j2_e_).array() + am;
     }
-    d_o_.array() += a0 * m_;
-    d_e_.array() += a0 * m_;
     s_ = rho_ * s.accel_m_per_s2 + a1 * 2.0 * rho_ * c;
     // D is monotone in j (stiffness and damping both grow with j), so its extremes are the
     // first and last modes.
     double d_min = std::min(d_o_(0), d_o_(no_ - 1));
     if (ne_ > 0) d_min = std::min({d_min, d_e_(0), d_e_(ne_ - 1)});
     kappa_ = d_min > 0 ? std::abs(s_) * b_norm_ / d_min : std::numeric_limits<double>::infinity();
+    // The sweeps multiply by D^-1 several times: one division per mode per step.
+    inv_d_o_ = d_o_.cwiseInverse();
+    inv_d_e_ = d_e_.cwiseInverse();
 
     // F (see GalerkinBasis::force): odd i have (-1)^i = -1, even i +1.
     const double rl = rho_ * length_;
@@ -179,23 +192,27 @@ class NewmarkIntegrator::SizedKernel final : public NewmarkIntegrator::Kernel {
       return;
     }
     if (ne_ == 0) {
-      x_o_ = r_o_.cwiseQuotient(d_o_);
+      x_o_ = r_o_.cwiseProduct(inv_d_o_);
       ++stats.sweeps;
       return;
     }
     const double k2 = kappa_ * kappa_;
     const double bound = k2 / (1.0 - k2);
+    const double tol2 = kSolveTolerance * kSolveTolerance / (bound * bound);
     tmp_e_ = cg_ * u_e_ - s_ * x_e_;
-    x_o_ = (r_o_ + b_.lazyProduct(tmp_e_)).cwiseQuotient(d_o_);
+    columns_times(b_, tmp_e_, prod_o_);
+    x_o_ = (r_o_ + prod_o_).cwiseProduct(inv_d_o_);
     for (int sweep = 0; sweep < kMaxSweeps; ++sweep) {
       tmp_o_ = s_ * x_o_ - cg_ * u_o_;
-      x_e_ = (r_e_ + b_t_.lazyProduct(tmp_o_)).cwiseQuotient(d_e_);
+      columns_times(b_t_, tmp_o_, prod_e_);
+      x_e_ = (r_e_ + prod_e_).cwiseProduct(inv_d_e_);
       tmp_e_ = cg_ * u_e_ - s_ * x_e_;
-      prev_o_ = x_o_;
-      x_o_ = (r_o_ + b_.lazyProduct(tmp_e_)).cwiseQuotient(d_o_);
+      columns_times(b_, tmp_e_, prod_o_);
+      prev_o_ = (r_o_ + prod_o_).cwiseProduct(inv_d_o_);  // the new x_o
       ++stats.sweeps;
-      const double change2 = (x_o_ - prev_o_).squaredNorm();
-      if (bound * bound * change2 <= kSolveTolerance * kSolveTolerance * x_o_.squaredNorm()) return;
+      const double change2 = (prev_o_ - x_o_).squaredNorm();
+      x_o_.swap(prev_o_);
+      if (change2 <= tol2 * x_o_.squaredNorm()) return;
     }
     dense_solve(s, stats);  // not reached for kappa < 0.5; kept as a guarantee
   }
@@ -230,8 +247,8 @@ class NewmarkIntegrator::SizedKernel final : public NewmarkIntegrator::Kernel {
   double b_norm_;    // ||B||_2
   VecO j2_o_, j_o_, inv_jpi_o_, shape_o_;
   VecE j2_e_, j_e_, inv_jpi_e_, shape_e_;
-  VecO q_o_, v_o_, a_o_, d_o_, cd_o_, r_o_, u_o_, x_o_, tmp_o_, prev_o_;
-  VecE q_e_, v_e_, a_e_, d_e_, cd_e_, r_e_, u_e_, x_e_, tmp_e_;
+  VecO q_o_, v_o_, a_o_, d_o_, inv_d_o_, cd_o_, r_o_, u_o_, x_o_, tmp_o_, prev_o_, prod_o_;
+  VecE q_e_, v_e_, a_e_, d_e_, inv_d_e_, cd_e_, r_e_, u_e_, x_e_, tmp_e_, prod_e_;
   double s_ = 0, cg_ = 0, kappa_ = 0;
   Eigen::PartialPivLU<Dense> lu_;
   SpanState lu_state_{};

@@ -28,20 +28,48 @@ SimulationResult simulate_trip(const CatenaryCase& c, const SimulationSettings& 
   const double length = h.catenary_length_m;
   const double x_out = st.output_position * length;
 
+  // sin and cos of the rotation angle, advanced by the small step in angle (a rotation by
+  // dtheta, Taylor series to ~1e-20 for |dtheta| <= 0.05) rather than by a sincos call each
+  // step; recomputed exactly every 1024 steps so rounding cannot accumulate.
+  struct AngleTrig {
+    double theta = 0, sin_t = 0, cos_t = 1;
+    int since_exact = 1 << 30;
+    void advance(double to) {
+      const double d = to - theta;
+      if (++since_exact >= 1024 || std::abs(d) > 0.05) {
+        sin_t = std::sin(to);
+        cos_t = std::cos(to);
+        since_exact = 0;
+      } else {
+        const double d2 = d * d;
+        const double sd = d * (1 - d2 / 6 * (1 - d2 / 20));
+        const double cd = 1 - d2 / 2 * (1 - d2 / 12 * (1 - d2 / 30));
+        const double sn = sin_t * cd + cos_t * sd;
+        cos_t = cos_t * cd - sin_t * sd;
+        sin_t = sn;
+      }
+      theta = to;
+    }
+  } trig;
+
   // State of the span at time t: kinematics -> tension (Eqs. 2-4) and groove motion (Eq. 6).
   struct Instant {
     SpanState span;
     GrooveMotion e1, e2;
   };
+  const int max_order = std::max(c.drum.max_order(), c.sheave.max_order());
+  size_t segment = 0;
   auto instant_at = [&](double t) {
-    const KinematicState k = c.speed.at(t);
+    const KinematicState k = c.speed.at(t, &segment);
     const double up_accel = -k.accel_m_per_s2;  // c > 0: descending, so a_up = -dc/dt
     const double tension =
         c.imbalance * mean_rope_tension_n(h, c.payload_kg, hanging_length_m(h, c.trip, k.position_m),
                                           up_accel);
     // Drum and sheaves share the radius R, so one angle serves both grooves.
-    const WheelAngle angle = WheelAngle::of(k.position_m / radius, k.speed_m_per_s / radius,
-                                            k.accel_m_per_s2 / radius);
+    trig.advance(k.position_m / radius);
+    const WheelAngle angle = WheelAngle::of(trig.theta, k.speed_m_per_s / radius,
+                                            k.accel_m_per_s2 / radius, trig.sin_t, trig.cos_t,
+                                            max_order);
     return Instant{{k.speed_m_per_s, k.accel_m_per_s2, tension}, c.drum.at(angle),
                    c.sheave.at(angle)};
   };
@@ -62,7 +90,10 @@ SimulationResult simulate_trip(const CatenaryCase& c, const SimulationSettings& 
       v->reserve(static_cast<size_t>(steps + 1));
   }
 
-  auto observe = [&](double t, const Instant& in) {
+  // The response holds nothing above the highest mode kept (~25 Hz at N = 16 here), so the
+  // spectrum for the dominant frequency is taken at >= 100 Hz: every stride-th step.
+  const long stride = std::max<long>(1, static_cast<long>(0.01 / st.time_step_s));
+  auto observe = [&](long step, double t, const Instant& in) {
     const double w = x_out / length;
     const double y = integrator.modal_displacement_at_output_m() +
                      in.e1.displacement_m * (1 - w) + in.e2.displacement_m * w;
@@ -73,7 +104,7 @@ SimulationResult simulate_trip(const CatenaryCase& c, const SimulationSettings& 
     }
     result.min_tension_n = std::min(result.min_tension_n, in.span.tension_n);
     result.max_tension_n = std::max(result.max_tension_n, in.span.tension_n);
-    if (result.steady_interval && t >= result.steady_interval->start_s &&
+    if (step % stride == 0 && result.steady_interval && t >= result.steady_interval->start_s &&
         t <= result.steady_interval->end_s)
       steady_y.push_back(y);
     if (st.record_series) {
@@ -93,26 +124,18 @@ SimulationResult simulate_trip(const CatenaryCase& c, const SimulationSettings& 
     return result;
   }
   integrator.start(in.span, in.e1, in.e2);
-  observe(t0, in);
+  observe(0, t0, in);
   for (long k = 1; k <= steps; ++k) {
     const double t = t0 + double(k) * st.time_step_s;
     in = instant_at(t);
     integrator.step(in.span, in.e1, in.e2);
-    if (!observe(t, in)) {
+    if (!observe(k, t, in)) {
       result.message = "the response diverged at t = " + std::to_string(t) + " s";
       result.solver = integrator.stats();
       return result;
     }
   }
   result.solver = integrator.stats();
-  // The response holds nothing above the highest mode kept (~25 Hz at N = 16 here), so the
-  // spectrum is taken at >= 100 Hz (every stride-th sample) rather than at 1/dt.
-  const size_t stride = std::max<size_t>(1, static_cast<size_t>(0.01 / st.time_step_s));
-  if (stride > 1) {
-    size_t kept = 0;
-    for (size_t i = 0; i < steady_y.size(); i += stride) steady_y[kept++] = steady_y[i];
-    steady_y.resize(kept);
-  }
   if (steady_y.size() >= 8) {
     result.dominant_frequency_hz = dominant_frequency_hz(steady_y, st.time_step_s * double(stride));
   }

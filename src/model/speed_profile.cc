@@ -72,6 +72,16 @@ KinematicState SpeedProfile::at(double t) const {
           accel};
 }
 
+KinematicState SpeedProfile::at(double t, size_t* segment) const {
+  size_t& i = *segment;
+  if (i + 1 >= times_s_.size() || t < times_s_[i]) return at(t);
+  while (i + 2 < times_s_.size() && t >= times_s_[i + 1]) ++i;
+  if (t >= times_s_[i + 1]) return at(t);  // past the last knot
+  const double dt = t - times_s_[i];
+  const double accel = (speeds_[i + 1] - speeds_[i]) / (times_s_[i + 1] - times_s_[i]);
+  return {positions_[i] + speeds_[i] * dt + 0.5 * accel * dt * dt, speeds_[i] + accel * dt, accel};
+}
+
 double SpeedProfile::max_abs_speed_m_per_s() const {
   double m = 0;
   for (double c : speeds_) m = std::max(m, std::abs(c));

@@ -19,14 +19,22 @@ struct GrooveMotion {
   double accel_m_per_s2 = 0;
 };
 
-// The wheel's rotation angle and its rates at one instant, with sin and cos of the angle
-// computed once for every groove on wheels of the same radius.
+// The wheel's rotation angle and its rates at one instant, with cos(n theta) and
+// sin(n theta) for n = 0..max_order computed once for every groove on wheels of the same
+// radius (drum and head sheaves share R).
 struct WheelAngle {
+  static constexpr int kMaxTabulatedOrder = 16;
   double theta_rad = 0;
   double rate_rad_per_s = 0;      // theta' = c / R
   double accel_rad_per_s2 = 0;    // theta'' = c' / R
-  double sin_theta = 0, cos_theta = 1;
-  static WheelAngle of(double theta_rad, double rate_rad_per_s, double accel_rad_per_s2);
+  int tabulated = 0;              // cos_n, sin_n hold orders 0..tabulated
+  double cos_n[kMaxTabulatedOrder + 1] = {1};
+  double sin_n[kMaxTabulatedOrder + 1] = {0};
+  // From sin and cos of theta (already known to the caller), up to max_order.
+  static WheelAngle of(double theta_rad, double rate_rad_per_s, double accel_rad_per_s2,
+                       double sin_theta, double cos_theta, int max_order);
+  static WheelAngle of(double theta_rad, double rate_rad_per_s, double accel_rad_per_s2,
+                       int max_order = kMaxTabulatedOrder);
 };
 
 // e(t) = sum_n a_n sin(n theta + phi_n), with theta(t) = s(t)/R:
@@ -49,7 +57,7 @@ class GrooveExcitation {
 
  private:
   std::vector<Harmonic> harmonics_;
-  std::vector<double> sin_phase_, cos_phase_;
+  std::vector<double> sin_phase_, cos_phase_;  // of each harmonic's phi_n
   int max_order_ = 0;
 };
 

@@ -41,6 +41,9 @@ class SpeedProfile {
   static SpeedProfile constant(double speed_m_per_s, double duration_s);
 
   KinematicState at(double t_s) const;
+  // The same, for times visited in increasing order: *segment remembers where the last call
+  // ended, so a trip's steps cost no search (start it at 0).
+  KinematicState at(double t_s, size_t* segment) const;
   double start_s() const { return times_s_.front(); }
   double end_s() const { return times_s_.back(); }
   double duration_s() const { return end_s() - start_s(); }
