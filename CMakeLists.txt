@@ -15,8 +15,25 @@ option(CATENARY_WERROR "Treat warnings as errors" OFF)
 # use AVX2/FMA where the CPU has them. Off for binaries meant for other machines.
 option(CATENARY_NATIVE "Optimise for this machine's CPU (-march=native)" OFF)
 if(CATENARY_NATIVE)
-  # ISO C++ mode turns floating-point contraction off; allow the fused multiply-adds.
+  # ISO C++ mode turns floating-point contraction off; allow the fused multiply-adds. GCC 12
+  # warns falsely inside its own AVX-512 headers (_mm256_undefined_pd "may be used
+  # uninitialized"), so that warning is off for native builds.
   add_compile_options(-march=native -ffp-contract=fast)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
+endif()
+# The libFuzzer targets of tests/fuzz (tools/fuzz builds them in build-fuzz): clang++ only;
+# every target is instrumented for coverage and checked by ASan and UBSan, a UBSan finding
+# aborts (so that libFuzzer stops on it). Their corpus replays are built in every build.
+option(CATENARY_FUZZ "Build the libFuzzer targets (needs clang++, e.g. clang++-14)" OFF)
+if(CATENARY_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "CATENARY_FUZZ needs clang++ (-DCMAKE_CXX_COMPILER=clang++-14)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 option(CATENARY_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
 option(CATENARY_BUILD_BENCHMARKS "Build the Google Benchmarks" ${PROJECT_IS_TOP_LEVEL})
@@ -35,6 +52,14 @@ target_compile_options(catenary_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wcast-align -Wunused
   -Woverloaded-virtual -Wnull-dereference -Wdouble-promotion -Wformat=2
   $<$<BOOL:${CATENARY_WERROR}>:-Werror>)
+# GCC 12 with -march=native on a CPU with AVX-512 reports false "(may be) used
+# uninitialized" and "array subscript ... outside array bounds" inside its own intrinsics
+# headers (avx512fintrin.h, e.g. _mm512_undefined_pd; GCC PR 105593) wherever Eigen's
+# kernels are inlined into our code: they stay warnings, not errors, there.
+if(CATENARY_NATIVE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(catenary_warnings INTERFACE
+    -Wno-error=maybe-uninitialized -Wno-error=uninitialized -Wno-error=array-bounds)
+endif()
 
 add_subdirectory(src)
 add_subdirectory(tools)

@@ -120,23 +120,33 @@ SpectrumRotation rotation_from_spectrum(const Spectrum& s, const SpectrumRotatio
     r.reason = "no candidate rotation frequency between min_hz and max_hz at this resolution";
     return r;
   }
-  // Harmonic sum over the candidate grid; harmonic n of a grid point is off by up to n/2 bins.
-  double best_score = -1;
-  std::size_t best = first;
-  for (std::size_t k = first; k <= last; ++k) {
-    double score = 0;
-    for (int n = 1; n <= o.harmonic_count; ++n) {
-      const std::size_t centre = k * std::size_t(n), half = std::size_t(n) / 2;
-      if (centre + half >= a.size()) break;
-      score += a[argmax_in(a, centre - half, centre + half)];
-    }
-    if (score > best_score) best_score = score, best = k;
-  }
   // Noise floor: the median amplitude over the candidate harmonics' band.
   std::vector<double> band(a.begin() + std::ptrdiff_t(first),
                            a.begin() + std::ptrdiff_t(std::min(a.size(), last * std::size_t(o.harmonic_count) + 1)));
   std::nth_element(band.begin(), band.begin() + std::ptrdiff_t(band.size() / 2), band.end());
   const double floor = band[band.size() / 2];
+  // Harmonic sum over the candidate grid; harmonic n of a grid point is off by up to n/2 bins.
+  // A candidate whose own fundamental is lost in the noise is a sub-harmonic (f/2 collects
+  // the peaks of f and 2f as its 2nd and 4th): candidates with a fundamental above the noise
+  // come first; only when none has one does the plain harmonic sum decide.
+  double best_score = -1;
+  std::size_t best = first;
+  for (int pass = 0; pass < 2 && best_score < 0; ++pass) {
+    for (std::size_t k = first; k <= last; ++k) {
+      double score = 0, peak = 0;
+      for (int n = 1; n <= o.harmonic_count; ++n) {
+        const std::size_t centre = k * std::size_t(n), half = std::size_t(n) / 2;
+        if (centre + half >= a.size()) break;
+        const double h = a[argmax_in(a, centre - half, centre + half)];
+        score += h;
+        peak = std::max(peak, h);
+      }
+      // The fundamental must stand above the noise and be at least a tenth of the strongest
+      // harmonic (leakage from a strong peak is far below that).
+      if (pass == 0 && !(a[k] > o.min_peak_to_floor * floor && a[k] >= 0.1 * peak)) continue;
+      if (score > best_score) best_score = score, best = k;
+    }
+  }
   double sum_w = 0, sum_wf = 0, strongest = 0;
   for (int n = 1; n <= o.harmonic_count; ++n) {
     const std::size_t centre = best * std::size_t(n), half = std::size_t(n);

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "catenary/alarm/alarm_json.h"
+#include "catenary/estimate/amplitude_spectrum.h"
 #include "catenary/ingest/message_ingest.h"
 #include "catenary/model/natural_frequencies.h"
 #include "catenary/model/tension.h"
@@ -293,20 +294,28 @@ void Monitor::estimate_and_publish(double now_s, std::vector<OutMessage>& out) {
            {"state", alarm::operating_state_name(op)}},
           false, out);
 
-  for (int k = 1; k <= n; ++k) {
-    auto& e = sheave_estimates_[static_cast<size_t>(k - 1)];
-    e = sheave_harmonics_[static_cast<size_t>(k - 1)].estimate(rotation_);
+  for (int k = 1; k <= n; ++k)
+    sheave_estimates_[static_cast<size_t>(k - 1)] = sheave_harmonics_[static_cast<size_t>(k - 1)].estimate(rotation_);
+  drum_estimate_ = drum_harmonics_.estimate(rotation_);
+  // Without a usable speed (or position) stream the rotation frequency comes from the
+  // deflection spectrum itself (constant speed assumed over the window), and the estimates
+  // say so (source "spectrum").
+  spectrum_rotation_hz_.reset();
+  if (op == alarm::OperatingState::kUnknown) {
+    if (auto f = rotation_from_deflection()) {
+      spectrum_rotation_hz_ = f;
+      for (int k = 1; k <= n; ++k)
+        sheave_estimates_[static_cast<size_t>(k - 1)] =
+            sheave_harmonics_[static_cast<size_t>(k - 1)].estimate_at_rotation_hz(*f);
+      drum_estimate_ = drum_harmonics_.estimate_at_rotation_hz(*f);
+    }
+  }
+  for (int k = 0; k <= n; ++k) {
+    const auto& e = k == 0 ? drum_estimate_ : sheave_estimates_[static_cast<size_t>(k - 1)];
     json j = harmonics_json(e);
     j["t"] = number(now_s);
     j["limit_mm"] = number(config_.hoist.groove_deflection_limit_m * 1e3);
-    publish("estimate/groove/sheave-" + std::to_string(k), j, false, out);
-  }
-  drum_estimate_ = drum_harmonics_.estimate(rotation_);
-  {
-    json j = harmonics_json(drum_estimate_);
-    j["t"] = number(now_s);
-    j["limit_mm"] = number(config_.hoist.groove_deflection_limit_m * 1e3);
-    publish("estimate/groove/drum", j, false, out);
+    publish(k == 0 ? std::string("estimate/groove/drum") : "estimate/groove/sheave-" + std::to_string(k), j, false, out);
   }
 
   health_ = ingestor_.health(config_.health, now_s);
@@ -359,7 +368,11 @@ void Monitor::estimate_and_publish(double now_s, std::vector<OutMessage>& out) {
             false, out);
   }
 
-  if (tension_estimate_.valid && rotation_state_.valid) {
+  if (tension_estimate_.valid && spectrum_rotation_hz_) {
+    const double speed = 2 * std::numbers::pi * hoist.wheel_radius_m * *spectrum_rotation_hz_;  // |c|
+    modal_ = estimate::modal_state(hoist, tension_estimate_, speed, *spectrum_rotation_hz_,
+                                   estimate::RotationSource::kSpectrum, sheave_estimates_, &drum_estimate_);
+  } else if (tension_estimate_.valid && rotation_state_.valid) {
     modal_ = estimate::modal_state(hoist, tension_estimate_, rotation_state_.speed_m_per_s,
                                    rotation_state_.rotation_hz, rotation_state_.source,
                                    sheave_estimates_, &drum_estimate_);
@@ -379,6 +392,7 @@ void Monitor::estimate_and_publish(double now_s, std::vector<OutMessage>& out) {
     }
     publish("estimate/modal/catenary-" + std::to_string(cat.catenary),
             {{"t", number(now_s)}, {"valid", modal_.valid}, {"tension_n", number(cat.tension_n)},
+             {"rotation_source", estimate::to_string(modal_.rotation_source)},
              {"speed_m_per_s", number(modal_.speed_m_per_s)}, {"rotation_hz", number(modal_.rotation_hz)},
              {"f_hz", cat.natural_hz}, {"modes", modes}},
             false, out);
@@ -402,6 +416,31 @@ void Monitor::estimate_and_publish(double now_s, std::vector<OutMessage>& out) {
              {"alarm_transitions", counters_.alarm_transitions}},
             false, out);
   }
+}
+
+// The rotation frequency from the spectrum of the groove with the largest deflection, over
+// its harmonic window; nullopt when no spectrum shows a rotation.
+std::optional<double> Monitor::rotation_from_deflection() {
+  const estimate::HarmonicEstimator* best = nullptr;
+  double best_amp = 0;
+  for (auto& h : sheave_harmonics_) {
+    const auto a = h.deflection_amplitude();
+    if (a.valid && a.amplitude_mm > best_amp) best_amp = a.amplitude_mm, best = &h;
+  }
+  if (!best || best->window().samples().size() < 256) return std::nullopt;
+  const auto& samples = best->window().samples();
+  std::vector<double> e;
+  e.reserve(samples.size());
+  for (const auto& s : samples) e.push_back(s.value);
+  const double dt = (samples.back().t_s - samples.front().t_s) / double(samples.size() - 1);
+  std::string error;
+  const auto spectrum = spectrum_.amplitude(e, dt, 4, &error);
+  if (!spectrum) return std::nullopt;
+  const double max_hz = 1.5 * config_.hoist.standard_trip.cruise_speed_m_per_s /
+                        (2 * std::numbers::pi * config_.hoist.parameters.wheel_radius_m);
+  const estimate::SpectrumRotation rot = estimate::rotation_from_spectrum(*spectrum, {.min_hz = 0.05, .max_hz = max_hz});
+  if (!rot.valid) return std::nullopt;
+  return rot.rotation_hz;
 }
 
 void Monitor::evaluate_alarms(double now_s, std::vector<OutMessage>& out) {
@@ -501,7 +540,10 @@ void Monitor::evaluate_alarms(double now_s, std::vector<OutMessage>& out) {
   // Predictions stale (inputs there but nothing new) or failed.
   {
     const bool failed = prediction_ && !prediction_->ok;
-    const bool stale = last_submit_s_ && (!prediction_ || now_s - prediction_->t_s > config_.prediction.stale_after_s);
+    // Before the first result, its age counts from the submission: a model run takes
+    // seconds, which must not raise the alarm at every start.
+    const bool stale = last_submit_s_ && (prediction_ ? now_s - prediction_->t_s : now_s - *last_submit_s_) >
+                                             config_.prediction.stale_after_s;
     update_alarm(alarm::model_id(), (failed || stale) ? 1.0 : 0.0, now_s, out,
                  failed ? prediction_->message : stale ? "no prediction for the present state" : "");
   }

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 
 namespace catenary::service {
@@ -125,6 +126,32 @@ TEST(Monitor, OutOfRangeValuesNeverBecomePhysicalValues) {
   const auto sensor = h.on("alarm/sensor/cylinder-2-pressure");
   ASSERT_FALSE(sensor.empty());
   EXPECT_TRUE(sensor.back()["active"].get<bool>());
+}
+
+// No speed stream: the rotation frequency comes from the deflection spectrum, the groove
+// harmonics are fitted at it, and the estimates say where it came from.
+TEST(Monitor, WithoutSpeedTheRotationComesFromTheDeflectionSpectrum) {
+  Harness h;
+  const double c = 9.47, radius = 2.25;  // the paper's cruise: f_rot = c / (2 pi R) = 0.670 Hz
+  const double f_rot = c / (2 * M_PI * radius);
+  for (int block_i = 0; block_i < 250; ++block_i) {  // 25 s at 500 Hz in 0.1 s blocks
+    const double t0 = kT0 + 0.1 * block_i;
+    std::vector<double> v(50);
+    for (int i = 0; i < 50; ++i) {
+      const double theta = 2 * M_PI * f_rot * (t0 + 0.002 * i - kT0);
+      v[size_t(i)] = 1.0 * std::sin(theta + 0.3) + 4.53 * std::sin(2 * theta - 1.1);
+    }
+    for (int k = 1; k <= 4; ++k) h.send("in/sheave/" + std::to_string(k) + "/deflection", block(t0, 0.002, v), t0 + 0.11);
+    h.monitor.tick(t0 + 0.11, h.out);
+  }
+  const auto groove = h.on("estimate/groove/sheave-4");
+  ASSERT_FALSE(groove.empty());
+  const auto& last = groove.back();
+  ASSERT_TRUE(last["valid"].get<bool>()) << last.dump();
+  EXPECT_EQ(last["source"], "spectrum");
+  // Noise-free signal: the spectrum's interpolated peak is good to 0.2 %, the fit then to 1 %.
+  EXPECT_NEAR(last["rotation_hz"].get<double>() / f_rot, 1.0, 0.002);
+  EXPECT_NEAR(last["harmonics"][1]["amplitude_mm"].get<double>() / 4.53, 1.0, 0.01);
 }
 
 TEST(Monitor, RestoredAlarmsKeepTheirStateAndIds) {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "catenary/alarm/alarm_engine.h"
+#include "catenary/estimate/amplitude_spectrum.h"
 #include "catenary/estimate/end_stop_detector.h"
 #include "catenary/estimate/harmonic_estimator.h"
 #include "catenary/estimate/load_state.h"
@@ -81,6 +82,7 @@ class Monitor {
   void on_command(std::string_view name, std::string_view payload, double now_s,
                   std::vector<OutMessage>& out);
   void estimate_and_publish(double now_s, std::vector<OutMessage>& out);
+  std::optional<double> rotation_from_deflection();
   void evaluate_alarms(double now_s, std::vector<OutMessage>& out);
   void schedule_prediction(double now_s);
   void take_prediction(double now_s, std::vector<OutMessage>& out);
@@ -101,6 +103,7 @@ class Monitor {
   estimate::TensionEstimator tension_;
   estimate::EndStopDetector end_stop_;
   alarm::AlarmEngine engine_;
+  estimate::SpectrumAnalyzer spectrum_;
 
   // Latest estimates (refreshed every tick).
   estimate::RotationState rotation_state_;
@@ -112,6 +115,7 @@ class Monitor {
   estimate::ModalState modal_;
   std::vector<ingest::ChannelHealth> health_;
   bool pressures_ok_ = false;                      // every cylinder's sensor healthy
+  std::optional<double> spectrum_rotation_hz_;     // when the rotation came from a spectrum
   std::optional<double> payload_kg_;               // last payload message
   std::vector<double> measured_transverse_mm_;     // max |y| over the harmonic window, per k
   std::vector<std::optional<double>> transverse_last_t_s_;
