@@ -22,9 +22,6 @@ const Harmonic* HarmonicEstimate::harmonic(int n) const {
   return &harmonics[std::size_t(n - 1)];
 }
 
-HarmonicEstimator::HarmonicEstimator(HarmonicOptions options)
-    : options_(options), window_(options.window_s) {}
-
 PushResult HarmonicEstimator::push(double t0, double dt, std::span<const double> e) {
   return window_.push(t0, dt, e);
 }
@@ -121,6 +118,10 @@ void HarmonicEstimator::accumulate(std::span<const double> t, std::span<const do
   flush();
 }
 
+// After Chunk's definition: the constructor destroys chunks_ when it throws, which needs
+// Chunk complete (clang refuses it before; GCC happened to accept).
+HarmonicEstimator::HarmonicEstimator(HarmonicOptions options)
+    : options_(options), window_(options.window_s) {}
 HarmonicEstimator::~HarmonicEstimator() = default;
 HarmonicEstimator::HarmonicEstimator(const HarmonicEstimator&) = default;
 HarmonicEstimator::HarmonicEstimator(HarmonicEstimator&&) noexcept = default;

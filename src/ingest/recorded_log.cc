@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "catenary/json/reader.h"
@@ -61,7 +62,9 @@ std::string quoted(const std::string& s) {
 
 std::optional<std::string> format_log_line(const LogRecord& r) {
   if (!std::isfinite(r.receive_time_s) || r.topic.empty()) return std::nullopt;
-  char t[64];
+  // Room for any finite double in %.6f (DBL_MAX has 309 digits before the point): a
+  // shorter buffer would silently write a truncated, different number.
+  char t[std::numeric_limits<double>::max_exponent10 + 32];
   std::snprintf(t, sizeof t, "%.6f", r.receive_time_s);
   std::string line = std::string("{\"t\": ") + t + ", \"topic\": " + quoted(r.topic);
   if (detail::valid_utf8(r.payload)) line += ", \"payload\": " + quoted(r.payload);

@@ -198,6 +198,15 @@ std::optional<nlohmann::json> parse_text(const std::string& text, std::string* e
       *error = at == std::string::npos ? what : what.substr(at);
     }
     return std::nullopt;
+  } catch (const nlohmann::json::exception& e) {
+    // out_of_range.406: a number literal beyond a double (1e400) is thrown as out_of_range,
+    // not parse_error, and carries no position: "number overflow parsing '1e400'".
+    if (error) {
+      std::string what = e.what();
+      const auto at = what.find("] ");
+      *error = at == std::string::npos ? what : what.substr(at + 2);
+    }
+    return std::nullopt;
   }
 }
 

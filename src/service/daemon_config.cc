@@ -258,18 +258,13 @@ void read_alarms(ObjectReader& top, DaemonConfig& c) {
 
 }  // namespace
 
-std::optional<DaemonConfig> load_daemon_config(const std::string& file, std::string* error) {
-  json::Problems problems;
-  auto fail = [&]() -> std::optional<DaemonConfig> {
-    if (error) *error = problems.text(file);
-    return std::nullopt;
-  };
-  const auto doc = json::parse_file(file, problems, 1 << 20);
-  if (!doc) return fail();
-  const std::filesystem::path base = std::filesystem::path(file).parent_path();
+std::optional<DaemonConfig> read_daemon_config(const nlohmann::json& doc, const std::string& base_dir,
+                                              json::Problems& problems) {
+  const size_t before = problems.list().size();
+  auto failed = [&] { return problems.list().size() != before; };
+  const std::filesystem::path base(base_dir);
   DaemonConfig c;
-  c.file = file;
-  ObjectReader top(*doc, "", problems);
+  ObjectReader top(doc, "", problems);
   const auto hoist_file = top.string("hoist_file");
   if (hoist_file) {
     c.hoist_file = resolve(base, *hoist_file);
@@ -280,9 +275,9 @@ std::optional<DaemonConfig> load_daemon_config(const std::string& file, std::str
       problems.add("/hoist_file", "the hoist file is not valid:\n" + hoist_error);
     }
   }
-  if (!problems.empty()) {
+  if (failed()) {
     top.finish();
-    return fail();  // the rest depends on the hoist
+    return std::nullopt;  // the rest depends on the hoist
   }
   c.topic_prefix = top.string("topic_prefix", false).value_or("catenary/" + c.hoist.site + "/" + c.hoist.hoist);
   if (c.topic_prefix.empty() || c.topic_prefix.find_first_of("+#") != std::string::npos ||
@@ -301,13 +296,26 @@ std::optional<DaemonConfig> load_daemon_config(const std::string& file, std::str
 
   // Cross-checks that need the whole configuration.
   std::string why;
-  if (problems.empty()) {
+  if (!failed()) {
     auto topics = ingest::TopicMap::build(c.topics, &why);
     if (!topics) problems.add("/channels", why);
   }
-  if (problems.empty() && c.prediction.min_interval_s > c.prediction.interval_s)
+  if (!failed() && c.prediction.min_interval_s > c.prediction.interval_s)
     problems.add("/prediction/min_interval_s", "must not exceed /prediction/interval_s");
-  if (!problems.empty()) return fail();
+  if (failed()) return std::nullopt;
+  return c;
+}
+
+std::optional<DaemonConfig> load_daemon_config(const std::string& file, std::string* error) {
+  json::Problems problems;
+  std::optional<DaemonConfig> c;
+  if (const auto doc = json::parse_file(file, problems, 1 << 20))
+    c = read_daemon_config(*doc, std::filesystem::path(file).parent_path().string(), problems);
+  if (!c) {
+    if (error) *error = problems.text(file);
+    return std::nullopt;
+  }
+  c->file = file;
   return c;
 }
 

@@ -66,12 +66,17 @@ void read_expect(ObjectReader& top, Scenario& s, json::Problems& problems) {
   for (const char* key : {"raise", "may_raise", "not_raise", "not_raise_types"}) {
     const nlohmann::json* list = e.array(key, false);
     if (!list) continue;
+    bool strings = true;
     for (size_t i = 0; i < list->size(); ++i) {
-      if (!(*list)[i].is_string())
+      if (!(*list)[i].is_string()) {
         problems.add(e.key_path(key) + "/" + std::to_string(i),
                      "expected a string, found " + json::describe_found((*list)[i]));
+        strings = false;
+      }
     }
-    copy[key] = *list;
+    // Copied only when valid: copying (and dumping) a value recurses, and a deeply nested
+    // array here would overflow the stack (found by tests/fuzz/fuzz_scenario_reader).
+    if (strings) copy[key] = *list;
   }
   e.finish();
   s.expect_json = copy.dump();

@@ -8,12 +8,15 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "catenary/alarm/alarm_rule.h"
 #include "catenary/config/hoist_file.h"
 #include "catenary/estimate/end_stop_detector.h"
 #include "catenary/estimate/harmonic_estimator.h"
 #include "catenary/estimate/rotation_tracker.h"
 #include "catenary/estimate/tension_estimator.h"
+#include "catenary/json/reader.h"
 #include "catenary/ingest/channel_buffer.h"
 #include "catenary/ingest/health.h"
 #include "catenary/ingest/payload_decoder.h"
@@ -71,5 +74,11 @@ struct DaemonConfig {
 // password file, state directory) are taken from the file's directory. On failure `error`
 // lists every problem, one per line, each with the file and the key path.
 std::optional<DaemonConfig> load_daemon_config(const std::string& file, std::string* error);
+
+// The same on a parsed document (what load_daemon_config does after reading the file):
+// relative paths are taken from base_dir (the hoist file is still read from disk); every
+// problem is added to `problems` by key path. DaemonConfig::file is left empty.
+std::optional<DaemonConfig> read_daemon_config(const nlohmann::json& doc, const std::string& base_dir,
+                                              json::Problems& problems);
 
 }  // namespace catenary::service
