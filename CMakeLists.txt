@@ -19,9 +19,6 @@ if(CATENARY_NATIVE)
   # warns falsely inside its own AVX-512 headers (_mm256_undefined_pd "may be used
   # uninitialized"), so that warning is off for native builds.
   add_compile_options(-march=native -ffp-contract=fast)
-  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-    add_compile_options(-Wno-maybe-uninitialized)
-  endif()
 endif()
 # The libFuzzer targets of tests/fuzz (tools/fuzz builds them in build-fuzz): clang++ only;
 # every target is instrumented for coverage and checked by ASan and UBSan, a UBSan finding
@@ -51,6 +48,7 @@ add_library(catenary_warnings INTERFACE)
 target_compile_options(catenary_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wcast-align -Wunused
   -Woverloaded-virtual -Wnull-dereference -Wdouble-promotion -Wformat=2
+  $<$<AND:$<BOOL:${CATENARY_NATIVE}>,$<CXX_COMPILER_ID:GNU>>:-Wno-maybe-uninitialized>
   $<$<BOOL:${CATENARY_WERROR}>:-Werror>)
 # GCC 12 with -march=native on a CPU with AVX-512 reports false "(may be) used
 # uninitialized" and "array subscript ... outside array bounds" inside its own intrinsics

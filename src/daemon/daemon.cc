@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <sstream>
 #include <system_error>
+#include <thread>
 
 #include <spdlog/pattern_formatter.h>
 #include <spdlog/sinks/stdout_sinks.h>
@@ -500,13 +501,30 @@ int Daemon::run() {
     if (connected_event_.exchange(false)) republish_after_connect();
 
     auto msg = client_->pop_message(kPopTimeout);
-    for (std::size_t n = 0; msg && n < kMaxMessagesPerIteration; ++n) {
+    std::size_t handled = 0;
+    for (; msg && handled < kMaxMessagesPerIteration; ++handled) {
+      // Event clock: evaluate in event time before each message, as --replay does. The 100 ms
+      // wall tick alone evaluates every speed x 0.1 s of event time when a log is fed at that
+      // speed: beyond x10 longer than publish_interval_s, too few snapshots for the end-stop
+      // window, results that depend on the replay speed.
+      if (config_->event_clock) {
+        const double received = epoch_s(msg->received);
+        monitor_->tick(received, out);
+        // A model run takes its wall time whatever the speed: wait for it, so that its result
+        // comes at the event time it has in --replay (inline), not speed x run time later
+        // (x20 with a 0.6 s run: 12 s of log). Messages wait in the client's inbox meanwhile.
+        while (predictor_->busy() && !g_stop_signal) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        monitor_->poll_predictions(received, out);
+      }
       monitor_->on_message(msg->topic, msg->payload, epoch_s(msg->received), out);
       handle(out);
-      msg = n + 1 < kMaxMessagesPerIteration ? client_->pop_message(std::chrono::milliseconds(0)) : std::nullopt;
+      msg = handled + 1 < kMaxMessagesPerIteration ? client_->pop_message(std::chrono::milliseconds(0)) : std::nullopt;
     }
     const double now = wall_s();
-    if (now - last_tick_s_ >= kTickPeriodS) {
+    // Event clock with messages still waiting: the wall tick would see every stream as old as
+    // the backlog (the clock is now + the lead of the newest sample handled) and call it stale.
+    const bool backlog = config_->event_clock && handled >= kMaxMessagesPerIteration;
+    if (now - last_tick_s_ >= kTickPeriodS && !backlog) {
       last_tick_s_ = now;
       monitor_->tick(now, out);
     } else {
