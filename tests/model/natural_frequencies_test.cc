@@ -54,7 +54,8 @@ TEST(NaturalFrequencies, FirstFrequencyVanishesAtCriticalSpeed) {
   const double f1_rest = exact_natural_frequency_hz(1, kTension, 0.0, kRho, kLength);
   EXPECT_NEAR(exact_natural_frequency_hz(1, kTension, 0.999 * wave_speed(), kRho, kLength) / f1_rest,
               1 - 0.999 * 0.999, 1e-12);
-  EXPECT_EQ(exact_natural_frequency_hz(1, kTension, wave_speed(), kRho, kLength), 0.0);
+  // Zero up to the rounding of c^2 against P/rho (a fused multiply-add leaves ~1e-16 of it).
+  EXPECT_NEAR(exact_natural_frequency_hz(1, kTension, wave_speed(), kRho, kLength), 0.0, 1e-12 * f1_rest);
   // The Galerkin system decreases monotonically towards zero and has a zero root at c = v.
   double previous = f1_rest;
   for (double ratio : {0.6, 0.8, 0.9, 0.95, 0.99}) {
