@@ -88,7 +88,12 @@ class MosquittoBroker {
   void kill();     // SIGKILL, wait for exit
   void freeze();   // SIGSTOP: the process stays, the sockets go silent
   void thaw();     // SIGCONT
-  bool restart(std::string* error = nullptr) { return stop() && start(error); }
+  // stop() falls back to SIGKILL after 5 s (a loaded machine can take that long to let the
+  // broker exit); either way it is stopped, so the restart goes on.
+  bool restart(std::string* error = nullptr) {
+    stop();
+    return start(error);
+  }
 
   bool running() const { return pid_ > 0; }
   int port() const { return port_; }
