@@ -456,11 +456,16 @@ TEST_F(DaemonTest, ReloadWithOtherBrokerSettingsMovesToTheNewBroker) {
   write_config(config);
   d.signal(SIGHUP);
   ASSERT_TRUE(d.log_contains("reconnecting", kWait)) << d.log();
-  const auto online = retained_payload(second.port(), prefix_ + "/status", kWait);
-  ASSERT_TRUE(online) << d.log();
-  EXPECT_EQ(parse(*online).value("state", ""), "online");
+  // Probed until retained: a probe that subscribes before the daemon publishes gets the
+  // message live, without the retain flag, and would wait in vain (seen under TSan).
+  ASSERT_TRUE(eventually([&] {
+    const auto s = retained_payload(second.port(), prefix_ + "/status", 1s);
+    return s && parse(*s).value("state", "") == "online";
+  }, kWait)) << d.log();
   // The alarm states are there on the new broker too (republished on connection).
-  EXPECT_TRUE(retained_payload(second.port(), prefix_ + "/alarm/sensor/winder-speed", kWait));
+  EXPECT_TRUE(eventually([&] {
+    return retained_payload(second.port(), prefix_ + "/alarm/sensor/winder-speed", 1s).has_value();
+  }, kWait));
   const auto old = retained_payload(first.port(), prefix_ + "/status", 5s);
   ASSERT_TRUE(old);
   EXPECT_EQ(parse(*old).value("state", ""), "offline");
