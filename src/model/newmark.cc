@@ -26,8 +26,10 @@ class NewmarkIntegrator::Kernel {
  public:
   virtual ~Kernel() = default;
   virtual void start(const Eigen::VectorXd& q, const Eigen::VectorXd& v, const Eigen::VectorXd& a) = 0;
-  virtual void step(const SpanState& s, const GrooveMotion& e1, const GrooveMotion& e2,
-                    NewmarkStats& stats) = 0;
+  // Advances one step and returns the new output (what output() would return), so the
+  // caller needs no second virtual call per step.
+  virtual double step(const SpanState& s, const GrooveMotion& e1, const GrooveMotion& e2,
+                      NewmarkStats& stats) = 0;
   virtual void state(Eigen::VectorXd* q, Eigen::VectorXd* v, Eigen::VectorXd* a) const = 0;
   virtual void set_output_shape(const Eigen::VectorXd& phi) = 0;
   virtual double output() const = 0;
@@ -35,11 +37,24 @@ class NewmarkIntegrator::Kernel {
 
 namespace {
 // y = A x as a sum of A's columns scaled by x's entries: contiguous column loads that
-// vectorise, where a coefficient-wise product would walk A's rows with a stride.
+// vectorise, where a coefficient-wise product would walk A's rows with a stride. For fixed
+// sizes the sum runs in two register accumulators (even and odd columns), which halves the
+// chain of dependent multiply-adds.
 template <typename M, typename X, typename Y>
 inline void columns_times(const M& a, const X& x, Y& y) {
-  y = a.col(0) * x(0);
-  for (Eigen::Index k = 1; k < a.cols(); ++k) y += a.col(k) * x(k);
+  if constexpr (Y::SizeAtCompileTime != Eigen::Dynamic && M::ColsAtCompileTime >= 2) {
+    Y acc0 = a.col(0) * x(0);
+    Y acc1 = a.col(1) * x(1);
+    for (Eigen::Index k = 2; k + 1 < a.cols(); k += 2) {
+      acc0 += a.col(k) * x(k);
+      acc1 += a.col(k + 1) * x(k + 1);
+    }
+    if (a.cols() % 2) acc0 += a.col(a.cols() - 1) * x(a.cols() - 1);
+    y = acc0 + acc1;
+  } else {
+    y = a.col(0) * x(0);
+    for (Eigen::Index k = 1; k < a.cols(); ++k) y += a.col(k) * x(k);
+  }
 }
 }  // namespace
 
@@ -112,8 +127,8 @@ class NewmarkIntegrator::SizedKernel final : public NewmarkIntegrator::Kernel {
 
   double output() const override { return shape_o_.dot(q_o_) + shape_e_.dot(q_e_); }
 
-  void step(const SpanState& s, const GrooveMotion& e1, const GrooveMotion& e2,
-            NewmarkStats& stats) override {
+  double step(const SpanState& s, const GrooveMotion& e1, const GrooveMotion& e2,
+              NewmarkStats& stats) override {
     constexpr double a3 = 1.0 / (2 * kBeta) - 1.0;  // = 1
     constexpr double a4 = kGamma / kBeta - 1.0;     // = 1
     // a5 = dt (gamma/(2 beta) - 1) is zero for average acceleration.
@@ -179,6 +194,7 @@ class NewmarkIntegrator::SizedKernel final : public NewmarkIntegrator::Kernel {
     q_o_ = x_o_;
     q_e_ = x_e_;
     ++stats.steps;
+    return output();
   }
 
  private:
@@ -279,16 +295,18 @@ void NewmarkIntegrator::start(const SpanState& s, const GrooveMotion& e1, const 
   const Eigen::VectorXd a = (basis_.force(s, e1, e2) - basis_.damping(s, damping_ratio_) * v -
                              basis_.stiffness(s) * q) / basis_.modal_mass_kg();
   kernel_->start(q, v, a);
+  output_m_ = kernel_->output();
   stats_ = {};
 }
 
 void NewmarkIntegrator::step(const SpanState& s, const GrooveMotion& e1, const GrooveMotion& e2) {
-  kernel_->step(s, e1, e2, stats_);
+  output_m_ = kernel_->step(s, e1, e2, stats_);
 }
 
-void NewmarkIntegrator::set_output_position(double x) { kernel_->set_output_shape(basis_.shape_at(x)); }
-
-double NewmarkIntegrator::modal_displacement_at_output_m() const { return kernel_->output(); }
+void NewmarkIntegrator::set_output_position(double x) {
+  kernel_->set_output_shape(basis_.shape_at(x));
+  output_m_ = kernel_->output();
+}
 
 Eigen::VectorXd NewmarkIntegrator::displacement() const {
   Eigen::VectorXd q;

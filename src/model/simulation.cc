@@ -24,7 +24,7 @@ SimulationResult simulate_trip(const CatenaryCase& c, const SimulationSettings& 
     return result;
   }
   const HoistParameters& h = c.hoist;
-  const double radius = h.wheel_radius_m;
+  const double per_radius = 1.0 / h.wheel_radius_m;  // rad per m of rope: theta = s / R
   const double length = h.catenary_length_m;
   const double x_out = st.output_position * length;
 
@@ -41,9 +41,11 @@ SimulationResult simulate_trip(const CatenaryCase& c, const SimulationSettings& 
         cos_t = std::cos(to);
         since_exact = 0;
       } else {
+        // Constant reciprocals, not divisions: the compiler may not turn x / 6 into a product.
+        constexpr double k1_6 = 1.0 / 6, k1_20 = 1.0 / 20, k1_12 = 1.0 / 12, k1_30 = 1.0 / 30;
         const double d2 = d * d;
-        const double sd = d * (1 - d2 / 6 * (1 - d2 / 20));
-        const double cd = 1 - d2 / 2 * (1 - d2 / 12 * (1 - d2 / 30));
+        const double sd = d * (1 - d2 * k1_6 * (1 - d2 * k1_20));
+        const double cd = 1 - 0.5 * d2 * (1 - d2 * k1_12 * (1 - d2 * k1_30));
         const double sn = sin_t * cd + cos_t * sd;
         cos_t = cos_t * cd - sin_t * sd;
         sin_t = sn;
@@ -59,6 +61,7 @@ SimulationResult simulate_trip(const CatenaryCase& c, const SimulationSettings& 
   };
   const int max_order = std::max(c.drum.max_order(), c.sheave.max_order());
   size_t segment = 0;
+  WheelAngle angle;  // updated in place each step
   auto instant_at = [&](double t) {
     const KinematicState k = c.speed.at(t, &segment);
     const double up_accel = -k.accel_m_per_s2;  // c > 0: descending, so a_up = -dc/dt
@@ -66,10 +69,9 @@ SimulationResult simulate_trip(const CatenaryCase& c, const SimulationSettings& 
         c.imbalance * mean_rope_tension_n(h, c.payload_kg, hanging_length_m(h, c.trip, k.position_m),
                                           up_accel);
     // Drum and sheaves share the radius R, so one angle serves both grooves.
-    trig.advance(k.position_m / radius);
-    const WheelAngle angle = WheelAngle::of(trig.theta, k.speed_m_per_s / radius,
-                                            k.accel_m_per_s2 / radius, trig.sin_t, trig.cos_t,
-                                            max_order);
+    trig.advance(k.position_m * per_radius);
+    angle.set(trig.theta, k.speed_m_per_s * per_radius, k.accel_m_per_s2 * per_radius,
+              trig.sin_t, trig.cos_t, max_order);
     return Instant{{k.speed_m_per_s, k.accel_m_per_s2, tension}, c.drum.at(angle),
                    c.sheave.at(angle)};
   };
@@ -93,7 +95,8 @@ SimulationResult simulate_trip(const CatenaryCase& c, const SimulationSettings& 
   // The response holds nothing above the highest mode kept (~25 Hz at N = 16 here), so the
   // spectrum for the dominant frequency is taken at >= 100 Hz: every stride-th step.
   const long stride = std::max<long>(1, static_cast<long>(0.01 / st.time_step_s));
-  auto observe = [&](long step, double t, const Instant& in) {
+  long until_sample = 0;  // steps to the next spectrum sample (a countdown, not step % stride)
+  auto observe = [&](double t, const Instant& in) {
     const double w = x_out / length;
     const double y = integrator.modal_displacement_at_output_m() +
                      in.e1.displacement_m * (1 - w) + in.e2.displacement_m * w;
@@ -104,9 +107,12 @@ SimulationResult simulate_trip(const CatenaryCase& c, const SimulationSettings& 
     }
     result.min_tension_n = std::min(result.min_tension_n, in.span.tension_n);
     result.max_tension_n = std::max(result.max_tension_n, in.span.tension_n);
-    if (step % stride == 0 && result.steady_interval && t >= result.steady_interval->start_s &&
-        t <= result.steady_interval->end_s)
-      steady_y.push_back(y);
+    if (until_sample-- == 0) {
+      until_sample = stride - 1;
+      if (result.steady_interval && t >= result.steady_interval->start_s &&
+          t <= result.steady_interval->end_s)
+        steady_y.push_back(y);
+    }
     if (st.record_series) {
       result.series.t_s.push_back(t);
       result.series.speed_m_per_s.push_back(in.span.speed_m_per_s);
@@ -124,12 +130,12 @@ SimulationResult simulate_trip(const CatenaryCase& c, const SimulationSettings& 
     return result;
   }
   integrator.start(in.span, in.e1, in.e2);
-  observe(0, t0, in);
+  observe(t0, in);
   for (long k = 1; k <= steps; ++k) {
     const double t = t0 + double(k) * st.time_step_s;
     in = instant_at(t);
     integrator.step(in.span, in.e1, in.e2);
-    if (!observe(k, t, in)) {
+    if (!observe(t, in)) {
       result.message = "the response diverged at t = " + std::to_string(t) + " s";
       result.solver = integrator.stats();
       return result;

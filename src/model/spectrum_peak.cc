@@ -15,13 +15,17 @@ std::optional<double> dominant_frequency_hz(const std::vector<double>& x, double
   const double mean = std::accumulate(x.begin(), x.end(), 0.0) / double(n);
   size_t padded = 1;
   while (padded < 4 * n) padded <<= 1;  // zero padding: 4x finer bins than the record
-  std::vector<double> w(padded, 0.0);
+  // A trip's spectrum is tens of thousands of points and a prediction runs many trips: the
+  // FFT plan (twiddles) and both buffers are kept per thread instead of being rebuilt, and
+  // their pages faulted in, on every call. The result does not depend on them.
+  thread_local Eigen::FFT<double> fft;
+  thread_local std::vector<double> w;
+  thread_local std::vector<std::complex<double>> spectrum;
+  w.assign(padded, 0.0);
   for (size_t i = 0; i < n; ++i) {
     const double hann = 0.5 - 0.5 * std::cos(2 * std::numbers::pi * double(i) / double(n - 1));
     w[i] = (x[i] - mean) * hann;
   }
-  Eigen::FFT<double> fft;
-  std::vector<std::complex<double>> spectrum;
   fft.fwd(spectrum, w);
   const double df = 1.0 / (double(padded) * dt);
   const size_t first = std::max<size_t>(1, static_cast<size_t>(std::ceil(min_hz / df)));

@@ -7,11 +7,15 @@
 namespace catenary::model {
 
 SpeedProfile::SpeedProfile(std::vector<double> t, std::vector<double> c)
-    : times_s_(std::move(t)), speeds_(std::move(c)), positions_(times_s_.size(), 0.0) {
+    : times_s_(std::move(t)),
+      speeds_(std::move(c)),
+      positions_(times_s_.size(), 0.0),
+      accels_(times_s_.size() - 1, 0.0) {
   assert(times_s_.size() >= 2 && times_s_.size() == speeds_.size());
   for (size_t i = 1; i < times_s_.size(); ++i) {
     positions_[i] = positions_[i - 1] +
                     0.5 * (speeds_[i - 1] + speeds_[i]) * (times_s_[i] - times_s_[i - 1]);
+    accels_[i - 1] = (speeds_[i] - speeds_[i - 1]) / (times_s_[i] - times_s_[i - 1]);
   }
 }
 
@@ -67,19 +71,9 @@ KinematicState SpeedProfile::at(double t) const {
   const auto it = std::upper_bound(times_s_.begin(), times_s_.end(), t);
   const size_t i = static_cast<size_t>(it - times_s_.begin()) - 1;
   const double dt = t - times_s_[i];
-  const double accel = (speeds_[i + 1] - speeds_[i]) / (times_s_[i + 1] - times_s_[i]);
+  const double accel = accels_[i];
   return {positions_[i] + speeds_[i] * dt + 0.5 * accel * dt * dt, speeds_[i] + accel * dt,
           accel};
-}
-
-KinematicState SpeedProfile::at(double t, size_t* segment) const {
-  size_t& i = *segment;
-  if (i + 1 >= times_s_.size() || t < times_s_[i]) return at(t);
-  while (i + 2 < times_s_.size() && t >= times_s_[i + 1]) ++i;
-  if (t >= times_s_[i + 1]) return at(t);  // past the last knot
-  const double dt = t - times_s_[i];
-  const double accel = (speeds_[i + 1] - speeds_[i]) / (times_s_[i + 1] - times_s_[i]);
-  return {positions_[i] + speeds_[i] * dt + 0.5 * accel * dt * dt, speeds_[i] + accel * dt, accel};
 }
 
 double SpeedProfile::max_abs_speed_m_per_s() const {

@@ -52,7 +52,7 @@ class NewmarkIntegrator {
 
   // sum_j q_j sin(j pi x / L) at the position set by set_output_position (default L/2).
   void set_output_position(double x_m);
-  double modal_displacement_at_output_m() const;
+  double modal_displacement_at_output_m() const { return output_m_; }
 
   double time_step_s() const { return dt_; }
   const NewmarkStats& stats() const { return stats_; }
@@ -67,6 +67,7 @@ class NewmarkIntegrator {
   double damping_ratio_;
   std::unique_ptr<Kernel> kernel_;
   NewmarkStats stats_;
+  double output_m_ = 0;  // modal displacement at the output position, kept by start/step
 };
 
 }  // namespace catenary::model

@@ -42,8 +42,17 @@ class SpeedProfile {
 
   KinematicState at(double t_s) const;
   // The same, for times visited in increasing order: *segment remembers where the last call
-  // ended, so a trip's steps cost no search (start it at 0).
-  KinematicState at(double t_s, size_t* segment) const;
+  // ended, so a trip's steps cost no search (start it at 0). Inline: called every step.
+  KinematicState at(double t_s, size_t* segment) const {
+    size_t& i = *segment;
+    if (i + 1 >= times_s_.size() || t_s < times_s_[i]) return at(t_s);
+    while (i + 2 < times_s_.size() && t_s >= times_s_[i + 1]) ++i;
+    if (t_s >= times_s_[i + 1]) return at(t_s);  // past the last knot
+    const double dt = t_s - times_s_[i];
+    const double accel = accels_[i];
+    return {positions_[i] + speeds_[i] * dt + 0.5 * accel * dt * dt, speeds_[i] + accel * dt,
+            accel};
+  }
   double start_s() const { return times_s_.front(); }
   double end_s() const { return times_s_.back(); }
   double duration_s() const { return end_s() - start_s(); }
@@ -58,6 +67,7 @@ class SpeedProfile {
   std::vector<double> times_s_;
   std::vector<double> speeds_;
   std::vector<double> positions_;  // s at each knot
+  std::vector<double> accels_;     // dc/dt on each segment (one fewer than the knots)
 };
 
 }  // namespace catenary::model

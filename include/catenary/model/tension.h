@@ -1,4 +1,4 @@
-// Rope tension along a trip: paper Eqs. (2)-(4).
+// Rope tension along a trip: paper Eqs. (2)-(4). Inline: a trip evaluates them every step.
 #pragma once
 
 #include "catenary/model/hoist.h"
@@ -8,15 +8,25 @@ namespace catenary::model {
 // m_t(t) of paper Eq. (4): the equivalent mass hanging on the catenary side, kg.
 //   m_t = m_m + m_z + n2 rho_w (h - l) + m_er + m_q + n1 rho l
 // payload_kg is m_m of the present trip (0 for an empty conveyance).
-double equivalent_mass_kg(const HoistParameters& hoist, double payload_kg,
-                          double hanging_length_m);
+inline double equivalent_mass_kg(const HoistParameters& h, double payload_kg,
+                                 double hanging_length_m) {
+  return payload_kg + h.container_mass_kg +
+         h.tail_rope_count * h.tail_rope_density_kg_per_m * (h.hoisting_height_m - hanging_length_m) +
+         h.sheave_equivalent_mass_kg + h.attached_mass_kg +
+         h.main_rope_count * h.main_rope_density_kg_per_m * hanging_length_m;
+}
 
 // P_A(t) of paper Eq. (3), the mean tension per main rope in the catenary, N:
 //   P_A = [m_t (g + a) - m_er g] / n1
 // with a the conveyance's upward acceleration. m_er takes part in the acceleration but
 // carries no weight, hence the - m_er g.
-double mean_rope_tension_n(const HoistParameters& hoist, double payload_kg,
-                           double hanging_length_m, double conveyance_up_accel_m_per_s2);
+inline double mean_rope_tension_n(const HoistParameters& h, double payload_kg,
+                                  double hanging_length_m, double conveyance_up_accel_m_per_s2) {
+  const double m_t = equivalent_mass_kg(h, payload_kg, hanging_length_m);
+  return (m_t * (h.gravity_m_per_s2 + conveyance_up_accel_m_per_s2) -
+          h.sheave_equivalent_mass_kg * h.gravity_m_per_s2) /
+         h.main_rope_count;
+}
 
 // Payload of a load state: 0 for empty, the hoist's payload mass for a full load.
 double payload_kg(const HoistParameters& hoist, Load load);
@@ -24,7 +34,12 @@ double payload_kg(const HoistParameters& hoist, Load load);
 // Hanging length l when the conveyance has travelled position_m along the trip (position_m
 // = s = integral of c dt, positive downward). A descending trip starts at the top stop, an
 // ascending one at the bottom (trip_distance_m below it).
-double hanging_length_m(const HoistParameters& hoist, const TripProfile& trip,
-                        double position_m);
+inline double hanging_length_m(const HoistParameters& h, const TripProfile& trip,
+                               double position_m) {
+  const double start = trip.direction == TripDirection::kDescending
+                           ? h.hanging_length_at_top_m
+                           : h.hanging_length_at_top_m + trip.distance_m;
+  return start + position_m;
+}
 
 }  // namespace catenary::model
