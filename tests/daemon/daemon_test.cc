@@ -1,20 +1,15 @@
 // catenaryd as a child process against a real mosquitto on loopback: status, commands,
 // restarts after SIGKILL, the outbox across a broker outage, reload on SIGHUP, --check-config.
-#include <fcntl.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
-#include <fstream>
 #include <mutex>
 #include <set>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -23,9 +18,9 @@
 #include <nlohmann/json.hpp>
 
 #include "catenary/mqtt/client.h"
+#include "child_process.h"
 #include "mosquitto_broker.h"
-
-extern char** environ;
+#include "text_file.h"
 
 namespace catenary::test {
 namespace {
@@ -35,17 +30,6 @@ using nlohmann::json;
 
 constexpr const char* kBinary = CATENARYD_BINARY;
 constexpr auto kWait = 10s;  // bound on any single wait in these tests
-
-std::string read_text(const std::string& file) {
-  std::ifstream in(file);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void write_text(const std::string& file, const std::string& text) {
-  std::ofstream(file) << text;
-}
 
 // A configuration for the paper's hoist whose sensor alarms fire one second after start
 // (no sensor data comes: every required channel is "never received").
@@ -62,72 +46,11 @@ json test_config(int port, const std::string& prefix, const std::string& state_d
           {"log_level", "debug"}};
 }
 
-// catenaryd as a child process, output to a log file; killed (SIGKILL) by the destructor if
-// still running.
-class DaemonProcess {
+// catenaryd as a child process (tests/support/child_process.h), output appended to `log`.
+class DaemonProcess : public ChildProcess {
  public:
   DaemonProcess(std::vector<std::string> args, std::string log, std::vector<std::string> extra_env = {})
-      : log_(std::move(log)) {
-    args.insert(args.begin(), kBinary);
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 1, log_.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-    posix_spawn_file_actions_adddup2(&fa, 1, 2);
-    std::vector<std::string> env_strings = std::move(extra_env);
-    for (char** e = environ; *e; ++e) {
-      const std::string v = *e;
-      if (v.rfind("NOTIFY_SOCKET=", 0) != 0 && v.rfind("WATCHDOG_", 0) != 0) env_strings.push_back(v);
-    }
-    std::vector<char*> envp;
-    for (auto& e : env_strings) envp.push_back(e.data());
-    envp.push_back(nullptr);
-    if (posix_spawn(&pid_, kBinary, &fa, nullptr, argv.data(), envp.data()) != 0) pid_ = -1;
-    posix_spawn_file_actions_destroy(&fa);
-  }
-  ~DaemonProcess() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGKILL);
-      wait(5s);
-    }
-  }
-  DaemonProcess(const DaemonProcess&) = delete;
-  DaemonProcess& operator=(const DaemonProcess&) = delete;
-
-  bool started() const { return pid_ > 0; }
-  void signal(int sig) const {
-    if (pid_ > 0) ::kill(pid_, sig);
-  }
-  // The exit status, or -1 (killed by a signal, or still running after `timeout`).
-  int wait(std::chrono::milliseconds timeout) {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (pid_ > 0) {
-      int status = 0;
-      const pid_t r = waitpid(pid_, &status, WNOHANG);
-      if (r == pid_) {
-        pid_ = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-      }
-      if (std::chrono::steady_clock::now() >= deadline) return -1;
-      std::this_thread::sleep_for(10ms);
-    }
-    return -1;
-  }
-  bool running() {
-    if (pid_ <= 0) return false;
-    int status = 0;
-    return waitpid(pid_, &status, WNOHANG) == 0;
-  }
-  std::string log() const { return read_text(log_); }
-  bool log_contains(const std::string& text, std::chrono::milliseconds timeout) const {
-    return eventually([&] { return log().find(text) != std::string::npos; }, timeout);
-  }
-
- private:
-  std::string log_;
-  pid_t pid_ = -1;
+      : ChildProcess(command_line(kBinary, std::move(args)), std::move(log), std::move(extra_env)) {}
 };
 
 std::string unique_prefix() {

@@ -10,10 +10,7 @@
 //     not_raise / not_raise_types), exactly as tests/service/scenario_replay_test.cc does;
 //   - be equal: through the broker = direct replay = direct replay of the recorded log.
 // CATENARY_E2E_SPEED overrides the replay speed (default 10, 4 under sanitizers).
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -27,7 +24,6 @@
 #include <map>
 #include <mutex>
 #include <set>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -36,9 +32,9 @@
 #include <nlohmann/json.hpp>
 
 #include "catenary/mqtt/client.h"
+#include "child_process.h"
 #include "mosquitto_broker.h"
-
-extern char** environ;
+#include "text_file.h"
 
 namespace catenary::test {
 namespace {
@@ -65,96 +61,9 @@ double replay_speed() {
 #endif
 }
 
-std::string read_text(const std::string& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::vector<std::string> read_lines(const std::string& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::vector<std::string> lines;
-  for (std::string line; std::getline(in, line);)
-    if (!line.empty()) lines.push_back(line);
-  return lines;
-}
-
 json parse(const std::string& s) { return json::parse(s, nullptr, false); }
 
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-
-// A child process (posix_spawn, stdout and stderr appended to `log`); SIGKILLed and reaped by
-// the destructor if still running, so nothing outlives a failed test.
-class Child {
- public:
-  Child(std::vector<std::string> args, std::string log) : log_(std::move(log)) {
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-    posix_spawn_file_actions_addopen(&fa, 1, log_.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-    posix_spawn_file_actions_adddup2(&fa, 1, 2);
-    // No systemd notification socket from the environment reaches the daemon.
-    std::vector<std::string> env;
-    for (char** e = environ; *e; ++e) {
-      const std::string v = *e;
-      if (v.rfind("NOTIFY_SOCKET=", 0) != 0 && v.rfind("WATCHDOG_", 0) != 0) env.push_back(v);
-    }
-    std::vector<char*> envp;
-    for (auto& e : env) envp.push_back(e.data());
-    envp.push_back(nullptr);
-    if (posix_spawn(&pid_, argv[0], &fa, nullptr, argv.data(), envp.data()) != 0) pid_ = -1;
-    posix_spawn_file_actions_destroy(&fa);
-  }
-  ~Child() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
-    }
-  }
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
-
-  bool started() const { return pid_ > 0; }
-  void signal(int sig) const {
-    if (pid_ > 0) ::kill(pid_, sig);
-  }
-  // The exit status; -1 when killed by a signal; -2 when still running after `timeout` (it is
-  // then killed).
-  int wait(std::chrono::milliseconds timeout) {
-    const auto deadline = Clock::now() + timeout;
-    while (pid_ > 0) {
-      int status = 0;
-      if (waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-      }
-      if (Clock::now() >= deadline) {
-        ::kill(pid_, SIGKILL);
-        waitpid(pid_, nullptr, 0);
-        pid_ = -1;
-        return -2;
-      }
-      std::this_thread::sleep_for(10ms);
-    }
-    return -1;
-  }
-  std::string log() const { return read_text(log_); }
-
- private:
-  std::string log_;
-  pid_t pid_ = -1;
-};
-
-// Runs a command to completion (bounded); its exit status, -1 / -2 as Child::wait.
-int run(std::vector<std::string> args, const std::string& log, std::chrono::milliseconds timeout) {
-  Child c(std::move(args), log);
-  if (!c.started()) return -1;
-  return c.wait(timeout);
-}
 
 // The SCADA side: a persistent-session subscriber (fixed id, session expiry) collecting every
 // event/alarm, the retained alarm/# states, the status and estimate/health.
@@ -295,7 +204,9 @@ TEST_P(BundledScenarioThroughBroker, RaisesTheSameAlarmsAsDirectReplayAndAsItsRe
   const std::string scenario_file = kSource + "/config/scenarios/" + name + ".json";
   const json expect = parse(read_text(scenario_file)).value("expect", json::object());
   const std::string log = dir.file(name + ".log");
-  ASSERT_EQ(run({CATENARY_SYNTH_BINARY, "--scenario", scenario_file, "--out", log}, dir.file("synth.txt"), 60s), 0)
+  ASSERT_EQ(run_bounded({CATENARY_SYNTH_BINARY, "--scenario", scenario_file, "--out", log}, dir.file("synth.txt"),
+                        60s),
+            0)
       << read_text(dir.file("synth.txt"));
   const std::size_t lines = read_lines(log).size();
   ASSERT_GT(lines, 1000u);
@@ -322,14 +233,14 @@ TEST_P(BundledScenarioThroughBroker, RaisesTheSameAlarmsAsDirectReplayAndAsItsRe
   std::this_thread::sleep_for(300ms);  // the SUBACK: the first events must not be missed
 
   const std::string recorded = dir.file("recorded.log");
-  Child recorder({CATENARY_RECORD_BINARY, "--port", std::to_string(broker.port()), "--client-id", "e2e-rec-" + tag,
-                  "--prefix", kPrefix, "--out", recorded},
-                 dir.file("record.txt"));
+  ChildProcess recorder({CATENARY_RECORD_BINARY, "--port", std::to_string(broker.port()), "--client-id",
+                         "e2e-rec-" + tag, "--prefix", kPrefix, "--out", recorded},
+                        dir.file("record.txt"));
   ASSERT_TRUE(recorder.started());
   ASSERT_TRUE(eventually([&] { return recorder.log().find("connected, subscribed") != std::string::npos; }, 10s))
       << recorder.log();
 
-  Child daemon({CATENARYD_BINARY, "--config", config_file}, dir.file("catenaryd.txt"));
+  ChildProcess daemon({CATENARYD_BINARY, "--config", config_file}, dir.file("catenaryd.txt"));
   ASSERT_TRUE(daemon.started());
   ASSERT_TRUE(scada.wait_for([](const mqtt::Message& m) {
     return m.topic == kPrefix + "/status" && parse(m.payload).value("state", "") == "online";
@@ -339,10 +250,11 @@ TEST_P(BundledScenarioThroughBroker, RaisesTheSameAlarmsAsDirectReplayAndAsItsRe
   // The log through the broker at xspeed, shifted to now.
   const auto t_replay = Clock::now();
   const double span_s = 210;  // every bundled scenario is about 207 s
-  const int replay_rc = run({CATENARY_REPLAY_BINARY, log, "--port", std::to_string(broker.port()), "--client-id",
-                             "e2e-replay-" + tag, "--speed", std::to_string(speed), "--shift-to-now"},
-                            dir.file("replay.txt"),
-                            std::chrono::milliseconds(static_cast<long>(1000 * (span_s / speed + 60))));
+  const int replay_rc = run_bounded({CATENARY_REPLAY_BINARY, log, "--port", std::to_string(broker.port()),
+                                     "--client-id", "e2e-replay-" + tag, "--speed", std::to_string(speed),
+                                     "--shift-to-now"},
+                                    dir.file("replay.txt"),
+                                    std::chrono::milliseconds(static_cast<long>(1000 * (span_s / speed + 60))));
   phase_s["broker replay"] = seconds_since(t_replay);
   ASSERT_EQ(replay_rc, 0) << read_text(dir.file("replay.txt"));
   EXPECT_NE(read_text(dir.file("replay.txt")).find("published " + std::to_string(lines) + " (acknowledged)"),
@@ -357,9 +269,9 @@ TEST_P(BundledScenarioThroughBroker, RaisesTheSameAlarmsAsDirectReplayAndAsItsRe
   phase_s["catch-up after the replay"] = seconds_since(t_replay) - phase_s["broker replay"];
   EXPECT_TRUE(caught_up) << "catenaryd did not count all " << lines << " messages\n" << daemon.log();
   daemon.signal(SIGTERM);
-  EXPECT_EQ(daemon.wait(15s), 0) << daemon.log();
+  EXPECT_EQ(daemon.wait_or_kill(15s), 0) << daemon.log();
   recorder.signal(SIGINT);
-  EXPECT_EQ(recorder.wait(15s), 0) << recorder.log();
+  EXPECT_EQ(recorder.wait_or_kill(15s), 0) << recorder.log();
   const std::string daemon_log = daemon.log();
   EXPECT_EQ(daemon_log.find("refused"), std::string::npos) << daemon_log;
   EXPECT_EQ(daemon_log.find("dropped"), std::string::npos) << daemon_log;
@@ -405,13 +317,14 @@ TEST_P(BundledScenarioThroughBroker, RaisesTheSameAlarmsAsDirectReplayAndAsItsRe
   // the log's t) and the recorded one (the same event-clock configuration as the daemon).
   const auto t_direct = Clock::now();
   {
-    Child direct({CATENARYD_BINARY, "--config", kSource + "/config/catenaryd.json", "--replay", log, "--out",
-                  dir.file("direct.out")},
-                 dir.file("direct.txt"));
-    Child again({CATENARYD_BINARY, "--config", config_file, "--replay", recorded, "--out", dir.file("recorded.out")},
-                dir.file("recorded.txt"));
-    EXPECT_EQ(direct.wait(180s), 0) << direct.log();
-    EXPECT_EQ(again.wait(180s), 0) << again.log();
+    ChildProcess direct({CATENARYD_BINARY, "--config", kSource + "/config/catenaryd.json", "--replay", log,
+                         "--out", dir.file("direct.out")},
+                        dir.file("direct.txt"));
+    ChildProcess again({CATENARYD_BINARY, "--config", config_file, "--replay", recorded, "--out",
+                        dir.file("recorded.out")},
+                       dir.file("recorded.txt"));
+    EXPECT_EQ(direct.wait_or_kill(180s), 0) << direct.log();
+    EXPECT_EQ(again.wait_or_kill(180s), 0) << again.log();
   }
   phase_s["direct replays"] = seconds_since(t_direct);
   const std::set<std::string> direct = raised_in_replay_output(dir.file("direct.out"));

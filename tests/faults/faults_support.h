@@ -4,12 +4,9 @@
 // event stream. Independent of the code under test (no catenary::mqtt here).
 #pragma once
 
-#include <fcntl.h>
 #include <mosquitto.h>
 #include <mqtt_protocol.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -17,7 +14,6 @@
 #include <chrono>
 #include <condition_variable>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -31,9 +27,9 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "child_process.h"
 #include "mosquitto_broker.h"
-
-extern char** environ;
+#include "text_file.h"
 
 namespace catenary::test::faults {
 
@@ -45,17 +41,6 @@ inline constexpr auto kWait = 10s;
 // The paper's hoist has 41 alarms (4 ropes); its 16 sensor alarms fire after the grace period
 // because no sensor data comes.
 inline constexpr std::size_t kAlarmCount = 41;
-
-inline std::string read_text(const std::string& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-inline void write_text(const std::string& file, const std::string& text) {
-  std::ofstream(file, std::ios::binary | std::ios::trunc) << text;
-}
 
 inline json parse(const std::string& s) { return json::parse(s, nullptr, false); }
 
@@ -92,114 +77,19 @@ inline json daemon_config(int port, const std::string& prefix, const std::string
           {"log_level", "debug"}};
 }
 
-// Runs a program with a bound: its exit status, or -1 when killed by a signal, -2 when it had
-// to be killed after `timeout`. stdout and stderr go to files.
+// Runs a program with a bound (tests/support/child_process.h): its exit status, or -1 when
+// killed by a signal, -2 when it had to be killed after `timeout`, -3 when it could not be
+// started. stdout and stderr go to files of their own, started empty.
 inline int run_bounded(const std::vector<std::string>& argv, const std::string& out_file,
                        const std::string& err_file, std::chrono::milliseconds timeout) {
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&fa, 1, out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&fa, 2, err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, args[0], &fa, nullptr, args.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) return -3;
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (true) {
-    int status = 0;
-    const pid_t r = waitpid(pid, &status, WNOHANG);
-    if (r == pid) {
-      if (WIFEXITED(status)) return WEXITSTATUS(status);
-      return -1;
-    }
-    if (std::chrono::steady_clock::now() >= deadline) {
-      ::kill(pid, SIGKILL);
-      waitpid(pid, &status, 0);
-      return -2;
-    }
-    std::this_thread::sleep_for(5ms);
-  }
+  return test::run_bounded(argv, ChildProcess::Output{out_file, err_file, true}, timeout);
 }
 
-// catenaryd as a child process, output appended to a log file; SIGKILLed by the destructor
-// if still running.
-class DaemonProcess {
+// catenaryd as a child process (tests/support/child_process.h), output appended to `log`.
+class DaemonProcess : public ChildProcess {
  public:
-  DaemonProcess(std::vector<std::string> args, std::string log) : log_(std::move(log)) {
-    args.insert(args.begin(), kDaemon);
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-    posix_spawn_file_actions_addopen(&fa, 1, log_.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-    posix_spawn_file_actions_adddup2(&fa, 1, 2);
-    std::vector<std::string> env;
-    for (char** e = environ; *e; ++e) {
-      const std::string v = *e;
-      if (v.rfind("NOTIFY_SOCKET=", 0) != 0 && v.rfind("WATCHDOG_", 0) != 0 &&
-          v.rfind("JOURNAL_STREAM=", 0) != 0 && v.rfind("INVOCATION_ID=", 0) != 0)
-        env.push_back(v);
-    }
-    std::vector<char*> envp;
-    for (auto& e : env) envp.push_back(e.data());
-    envp.push_back(nullptr);
-    if (posix_spawn(&pid_, kDaemon, &fa, nullptr, argv.data(), envp.data()) != 0) pid_ = -1;
-    posix_spawn_file_actions_destroy(&fa);
-  }
-  ~DaemonProcess() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGKILL);
-      wait(5s);
-    }
-  }
-  DaemonProcess(const DaemonProcess&) = delete;
-  DaemonProcess& operator=(const DaemonProcess&) = delete;
-
-  bool started() const { return pid_ > 0; }
-  void signal(int sig) const {
-    if (pid_ > 0) ::kill(pid_, sig);
-  }
-  // The exit status, or -1 (killed by a signal, or still running after `timeout`).
-  int wait(std::chrono::milliseconds timeout) {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (pid_ > 0) {
-      int status = 0;
-      if (waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-      }
-      if (std::chrono::steady_clock::now() >= deadline) return -1;
-      std::this_thread::sleep_for(10ms);
-    }
-    return -1;
-  }
-  bool running() {
-    if (pid_ <= 0) return false;
-    int status = 0;
-    const pid_t r = waitpid(pid_, &status, WNOHANG);
-    if (r == pid_) pid_ = -1;
-    return r == 0;
-  }
-  std::string log() const { return read_text(log_); }
-  std::size_t count_in_log(const std::string& text) const {
-    const std::string l = log();
-    std::size_t n = 0;
-    for (auto p = l.find(text); p != std::string::npos; p = l.find(text, p + 1)) ++n;
-    return n;
-  }
-  bool log_contains(const std::string& text, std::chrono::milliseconds timeout) const {
-    return eventually([&] { return log().find(text) != std::string::npos; }, timeout);
-  }
-
- private:
-  std::string log_;
-  pid_t pid_ = -1;
+  DaemonProcess(std::vector<std::string> args, std::string log)
+      : ChildProcess(command_line(kDaemon, std::move(args)), std::move(log)) {}
 };
 
 inline void lib_init() {

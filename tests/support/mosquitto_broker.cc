@@ -16,10 +16,11 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
+
+#include "text_file.h"
 
 extern char** environ;
 
@@ -28,19 +29,6 @@ namespace catenary::test {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-std::string read_file(const std::string& path) {
-  std::ifstream in(path);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-bool write_file(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::trunc);
-  out << text;
-  return static_cast<bool>(out);
-}
 
 std::string binary() {
   const char* env = std::getenv("CATENARY_MOSQUITTO");
@@ -131,7 +119,7 @@ std::optional<TestPki> make_test_pki(const std::string& dir, const std::string& 
   TestPki pki{p + "-ca.crt", p + "-ca.key", p + "-server.crt", p + "-server.key",
               p + "-client.crt", p + "-client.key"};
   const std::string ext = p + "-server.ext";
-  if (!write_file(ext, "subjectAltName=DNS:localhost,IP:127.0.0.1\n")) return std::nullopt;
+  if (!write_text(ext, "subjectAltName=DNS:localhost,IP:127.0.0.1\n")) return std::nullopt;
   const std::vector<std::string> ec = {"-newkey", "ec", "-pkeyopt",
                                        "ec_paramgen_curve:prime256v1", "-nodes"};
   auto req = [&](std::vector<std::string> head, std::vector<std::string> tail) {
@@ -153,7 +141,7 @@ std::optional<TestPki> make_test_pki(const std::string& dir, const std::string& 
   };
   for (const auto& c : commands) {
     if (run_command(c, log) != 0) {
-      if (error) *error = "openssl failed: " + read_file(log);
+      if (error) *error = "openssl failed: " + read_text(log);
       return std::nullopt;
     }
   }
@@ -188,15 +176,15 @@ bool MosquittoBroker::write_config(std::string* error) {
   c << "log_timestamp_format %H:%M:%S\n";
   if (!options_.users.empty() && !config_written_) {
     const std::string pw = dir_.file("passwd");
-    if (!write_file(pw, "")) return fail("cannot write " + pw);
+    if (!write_text(pw, "")) return fail("cannot write " + pw);
     for (const auto& [user, password] : options_.users)
       if (run_command({"mosquitto_passwd", "-b", pw, user, password}, dir_.file("passwd.log")) !=
           0)
-        return fail("mosquitto_passwd failed: " + read_file(dir_.file("passwd.log")));
+        return fail("mosquitto_passwd failed: " + read_text(dir_.file("passwd.log")));
   }
   if (!options_.users.empty()) c << "password_file " << dir_.file("passwd") << "\n";
   if (!options_.acl.empty()) {
-    if (!write_file(dir_.file("acl"), options_.acl)) return fail("cannot write the acl file");
+    if (!write_text(dir_.file("acl"), options_.acl)) return fail("cannot write the acl file");
     c << "acl_file " << dir_.file("acl") << "\n";
   }
   if (options_.tls) {
@@ -211,7 +199,7 @@ bool MosquittoBroker::write_config(std::string* error) {
     c << "persistence_location " << dir_.path() << "/\n";
   }
   c << options_.extra_config;
-  if (!write_file(dir_.file("mosquitto.conf"), c.str())) return fail("cannot write the config");
+  if (!write_text(dir_.file("mosquitto.conf"), c.str())) return fail("cannot write the config");
   config_written_ = true;
   return true;
 }
@@ -302,7 +290,7 @@ void MosquittoBroker::thaw() {
 }
 
 std::string MosquittoBroker::log() const {
-  return read_file(dir_.file("mosquitto.log")) + read_file(dir_.file("stderr.log"));
+  return read_text(dir_.file("mosquitto.log")) + read_text(dir_.file("stderr.log"));
 }
 
 // --- TestObserver -----------------------------------------------------------------------

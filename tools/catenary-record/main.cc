@@ -2,8 +2,6 @@
 // log (docs/log-tools.md), t = receive time (wall clock, epoch s), until SIGINT/SIGTERM, the
 // duration or the count. Exit codes: 0 ok, 1 the run failed (write error, no connection),
 // 2 usage or input error. Message on stderr.
-#include <mosquitto.h>
-
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <csignal>
@@ -15,6 +13,7 @@
 #include "broker_options.h"
 #include "catenary/ingest/recorded_log.h"
 #include "catenary/mqtt/client.h"
+#include "cli.h"
 
 namespace {
 
@@ -41,21 +40,9 @@ int main(int argc, char** argv) {
   app.add_option("--duration", duration_s, "stop after S seconds")->check(CLI::PositiveNumber);
   app.add_option("--count", count, "stop after N messages")->check(CLI::PositiveNumber);
   catenary::tools::add_broker_options(app, broker);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::Success& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "catenary-record: " << e.what() << "\nRun with --help for more information.\n";
-    return kExitUsage;
-  }
+  if (const auto exit_code = catenary::tools::parse_command_line(app, argc, argv, "catenary-record")) return *exit_code;
   if (filters.empty()) filters.push_back(prefix.empty() ? "#" : prefix + "/in/#");
-  for (const auto& f : filters) {
-    if (mosquitto_sub_topic_check(f.c_str()) != MOSQ_ERR_SUCCESS) {
-      std::cerr << "catenary-record: --topic: not a valid topic filter: \"" << f << "\"\n";
-      return kExitUsage;
-    }
-  }
+  if (!catenary::tools::check_topic_filters(filters, "catenary-record")) return kExitUsage;
   std::string error;
   auto options = catenary::tools::to_mqtt_options(broker, "catenary-record", &error);
   if (!options) {

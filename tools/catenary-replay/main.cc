@@ -19,6 +19,7 @@
 #include "catenary/ingest/recorded_log.h"
 #include "catenary/json/reader.h"
 #include "catenary/mqtt/client.h"
+#include "cli.h"
 
 namespace {
 
@@ -84,20 +85,8 @@ int main(int argc, char** argv) {
   app.add_option("--connect-timeout", connect_timeout_s, "give up when not connected after S s")
       ->check(CLI::PositiveNumber)->capture_default_str();
   catenary::tools::add_broker_options(app, broker);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::Success& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "catenary-replay: " << e.what() << "\nRun with --help for more information.\n";
-    return kExitUsage;
-  }
-  for (const auto& f : filters) {
-    if (mosquitto_sub_topic_check(f.c_str()) != MOSQ_ERR_SUCCESS) {
-      std::cerr << "catenary-replay: --topic: not a valid topic filter: \"" << f << "\"\n";
-      return kExitUsage;
-    }
-  }
+  if (const auto exit_code = catenary::tools::parse_command_line(app, argc, argv, "catenary-replay")) return *exit_code;
+  if (!catenary::tools::check_topic_filters(filters, "catenary-replay")) return kExitUsage;
   std::string error;
   auto options = catenary::tools::to_mqtt_options(broker, "catenary-replay", &error);
   if (!options) {

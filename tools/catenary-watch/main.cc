@@ -13,6 +13,7 @@
 
 #include "broker_options.h"
 #include "catenary/mqtt/client.h"
+#include "cli.h"
 
 namespace {
 
@@ -94,14 +95,7 @@ int main(int argc, char** argv) {
   app.add_flag("--all", all, "list every alarm in the final table, normal ones too");
   app.add_flag("--table", table_only, "print only the table of retained states (after 2 s)");
   catenary::tools::add_broker_options(app, broker);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::Success& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "catenary-watch: " << e.what() << "\nRun with --help for more information.\n";
-    return 2;
-  }
+  if (const auto exit_code = catenary::tools::parse_command_line(app, argc, argv, "catenary-watch")) return *exit_code;
   if (table_only && duration_s == 0) duration_s = 2;
   std::string error;
   auto options = catenary::tools::to_mqtt_options(broker, "catenary-watch", &error);
