@@ -20,6 +20,7 @@
 #include "catenary/mqtt/client.h"
 #include "child_process.h"
 #include "mosquitto_broker.h"
+#include "paper_daemon_config.h"
 #include "text_file.h"
 
 namespace catenary::test {
@@ -31,19 +32,9 @@ using nlohmann::json;
 constexpr const char* kBinary = CATENARYD_BINARY;
 constexpr auto kWait = 10s;  // bound on any single wait in these tests
 
-// A configuration for the paper's hoist whose sensor alarms fire one second after start
-// (no sensor data comes: every required channel is "never received").
+// The paper's hoist against the test broker (tests/support/paper_daemon_config.h).
 json test_config(int port, const std::string& prefix, const std::string& state_dir) {
-  return {{"hoist_file", std::string(CATENARY_SOURCE_DIR) + "/config/hoists/yaoqiao.json"},
-          {"topic_prefix", prefix},
-          {"broker",
-           {{"host", "127.0.0.1"}, {"port", port}, {"client_id", "catenaryd-" + prefix.substr(5)},
-            {"keepalive_s", 5}, {"session_expiry_s", 600}, {"reconnect_min_s", 0.1},
-            {"reconnect_max_s", 0.5}}},
-          {"cylinders", {{"effective_area_m2", 0.0201}}},
-          {"estimation", {{"publish_interval_s", 0.2}, {"startup_grace_s", 1}}},
-          {"state_dir", state_dir},
-          {"log_level", "debug"}};
+  return paper_daemon_config(port, prefix, state_dir, "catenaryd-" + prefix.substr(5));
 }
 
 // catenaryd as a child process (tests/support/child_process.h), output appended to `log`.

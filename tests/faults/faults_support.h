@@ -29,6 +29,7 @@
 
 #include "child_process.h"
 #include "mosquitto_broker.h"
+#include "paper_daemon_config.h"
 #include "text_file.h"
 
 namespace catenary::test::faults {
@@ -62,19 +63,9 @@ inline std::vector<std::string> sensor_alarms() {
   return out;
 }
 
-// A configuration for the paper's hoist with a short keepalive and quick reconnects; the
-// sensor alarms fire one second after start (no sensor data).
+// The paper's hoist against the test broker (tests/support/paper_daemon_config.h).
 inline json daemon_config(int port, const std::string& prefix, const std::string& state_dir) {
-  return {{"hoist_file", std::string(CATENARY_SOURCE_DIR) + "/config/hoists/yaoqiao.json"},
-          {"topic_prefix", prefix},
-          {"broker",
-           {{"host", "127.0.0.1"}, {"port", port}, {"client_id", "catenaryd-" + prefix.substr(6)},
-            {"keepalive_s", 5}, {"session_expiry_s", 600}, {"reconnect_min_s", 0.1},
-            {"reconnect_max_s", 0.5}}},
-          {"cylinders", {{"effective_area_m2", 0.0201}}},
-          {"estimation", {{"publish_interval_s", 0.2}, {"startup_grace_s", 1}}},
-          {"state_dir", state_dir},
-          {"log_level", "debug"}};
+  return paper_daemon_config(port, prefix, state_dir, "catenaryd-" + prefix.substr(6));
 }
 
 // Runs a program with a bound (tests/support/child_process.h): its exit status, or -1 when
