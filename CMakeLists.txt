@@ -41,6 +41,7 @@ find_package(Threads REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(fmt 9 REQUIRED)
 find_package(Boost REQUIRED COMPONENTS iostreams)
 
 # Warnings for the project's own targets only (dependencies come in as SYSTEM).

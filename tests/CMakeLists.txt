@@ -27,11 +27,11 @@ catenary_test(model_tests
   LIBS catenary::model nlohmann_json::nlohmann_json)
 
 catenary_test(config_tests
-  SOURCES config/hoist_file_test.cc config/json_reader_test.cc
+  SOURCES config/daemon_config_test.cc config/hoist_file_test.cc config/json_reader_test.cc
   LIBS catenary::config)
 
 add_subdirectory(tools)
-foreach(area estimate ingest alarm mqtt service synth log_tools daemon fuzz faults e2e)
+foreach(area estimate ingest wire alarm mqtt service synth log_tools daemon fuzz faults e2e)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

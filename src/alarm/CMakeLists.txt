@@ -7,12 +7,13 @@ add_library(catenary_alarm
 add_library(catenary::alarm ALIAS catenary_alarm)
 target_include_directories(catenary_alarm PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
-target_link_libraries(catenary_alarm PRIVATE catenary_warnings)
+target_link_libraries(catenary_alarm PRIVATE fmt::fmt catenary_warnings)
 target_compile_features(catenary_alarm PUBLIC cxx_std_20)
 
-# The alarm adapter: payload JSON, the state store and the outbox on disk.
+# The alarm adapter: the state file and its JSON, the outbox on disk. It must not decide an
+# alarm (the engine's) or publish one (the daemon's).
 add_library(catenary_alarm_store
-  alarm_json.cc
+  state_file_json.cc
   durable_file.cc
   outbox.cc
   state_store.cc)
@@ -21,4 +22,4 @@ target_include_directories(catenary_alarm_store PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
 target_link_libraries(catenary_alarm_store
   PUBLIC catenary::alarm catenary::json nlohmann_json::nlohmann_json
-  PRIVATE catenary_warnings)
+  PRIVATE fmt::fmt Boost::boost catenary_warnings)

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <limits>
 #include <set>
+#include <fmt/format.h>
 
 namespace catenary::alarm {
 
@@ -19,11 +20,7 @@ bool needs_ack(IsaState s) { return s == IsaState::kUnackActive || s == IsaState
 
 int sign(int v) { return (v > 0) - (v < 0); }
 
-std::string number_text(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
-  return buf;
-}
+std::string number_text(double v) { return fmt::format("{:.4g}", v); }
 
 std::string with_unit(double v, const std::string& unit) {
   return unit.empty() ? number_text(v) : number_text(v) + " " + unit;

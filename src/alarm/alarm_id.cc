@@ -51,7 +51,6 @@ std::optional<AlarmType> parse_type(const std::string& name) {
   return std::nullopt;
 }
 
-std::string AlarmId::topic_suffix() const { return "alarm/" + text(); }
 std::string AlarmId::text() const { return std::string(type_name(type)) + "/" + subject; }
 
 AlarmId collision_id(int k) {

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <boost/crc.hpp>
 #include <cerrno>
 #include <cstring>
 
@@ -119,23 +120,15 @@ ReadStatus read_file(const std::string& file, std::string* content, std::string*
   return ReadStatus::kOk;
 }
 
-namespace {
-constexpr std::array<std::uint32_t, 256> make_crc_table() {
-  std::array<std::uint32_t, 256> table{};
-  for (std::uint32_t i = 0; i < 256; ++i) {
-    std::uint32_t c = i;
-    for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-    table[i] = c;
-  }
-  return table;
-}
-constexpr auto kCrcTable = make_crc_table();
-}  // namespace
-
+// CRC-32 (IEEE 802.3, reflected, as zlib's): Boost.CRC's crc_32_type. Continuing from an
+// earlier checksum starts from its remainder ~crc, which Boost takes unreflected for a
+// reflected CRC: bit-reversed.
 std::uint32_t crc32(std::string_view data, std::uint32_t crc) {
-  crc = ~crc;
-  for (unsigned char b : data) crc = kCrcTable[(crc ^ b) & 0xFFu] ^ (crc >> 8);
-  return ~crc;
+  std::uint32_t remainder = ~crc, unreflected = 0;
+  for (int i = 0; i < 32; ++i, remainder >>= 1) unreflected = (unreflected << 1) | (remainder & 1u);
+  boost::crc_32_type c(unreflected);
+  c.process_bytes(data.data(), data.size());
+  return c.checksum();
 }
 
 }  // namespace catenary::alarm::durable

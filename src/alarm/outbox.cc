@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <optional>
 #include <vector>
+#include <fmt/format.h>
 
 #include "durable_file.h"
 
@@ -24,11 +25,7 @@ namespace {
 
 constexpr std::size_t kMaxRecordBytes = 64u << 20;  // far above any MQTT alarm payload
 
-std::string hex8(std::uint32_t v) {
-  char buf[9];
-  std::snprintf(buf, sizeof buf, "%08x", v);
-  return buf;
-}
+std::string hex8(std::uint32_t v) { return fmt::format("{:08x}", v); }
 
 std::string with_crc(const std::string& head, std::string_view body = {}) {
   const std::uint32_t crc = durable::crc32(body, durable::crc32(head));

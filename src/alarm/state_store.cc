@@ -1,6 +1,6 @@
 #include "catenary/alarm/state_store.h"
 
-#include "catenary/alarm/alarm_json.h"
+#include "catenary/alarm/state_file_json.h"
 #include "catenary/json/reader.h"
 #include "durable_file.h"
 

@@ -1,13 +1,21 @@
 # The live service: configuration, state directory, pipeline, MQTT and systemd wired together
-# (docs/daemon.md). The only target that links libsystemd.
+# (docs/daemon.md). The only target that links libsystemd. It must not: decide an alarm,
+# estimate, or build a topic or payload (the pipeline's and the wire format's); it moves
+# messages between them, the outbox and the client, and keeps the process healthy.
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 find_package(spdlog REQUIRED)
 
-add_library(catenary_daemon daemon.cc)
+add_library(catenary_daemon
+  broker_options.cc
+  daemon.cc
+  journal_log.cc
+  reload.cc
+  signals.cc
+  status.cc)
 add_library(catenary::daemon ALIAS catenary_daemon)
 target_include_directories(catenary_daemon PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
 target_link_libraries(catenary_daemon
-  PUBLIC catenary::service catenary::mqtt catenary::alarm_store spdlog::spdlog Threads::Threads
+  PUBLIC catenary::service catenary::config catenary::mqtt catenary::alarm_store spdlog::spdlog Threads::Threads
   PRIVATE PkgConfig::SYSTEMD catenary_warnings)
 target_compile_definitions(catenary_daemon PRIVATE CATENARY_VERSION="${PROJECT_VERSION}")
 target_compile_features(catenary_daemon PUBLIC cxx_std_20)

@@ -1,23 +1,17 @@
 #include "catenary/daemon/daemon.h"
 
-#include <sys/stat.h>
 #include <systemd/sd-daemon.h>
 
-#include <algorithm>
 #include <chrono>
-#include <cmath>
-#include <csignal>
-#include <cstdlib>
 #include <filesystem>
-#include <sstream>
 #include <system_error>
 #include <thread>
 
-#include <spdlog/pattern_formatter.h>
-#include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 
-#include "catenary/mqtt/password_file.h"
+#include "catenary/daemon/broker_options.h"
+#include "catenary/daemon/journal_log.h"
+#include "catenary/daemon/signals.h"
 
 #ifndef CATENARY_VERSION
 #define CATENARY_VERSION "unknown"
@@ -28,25 +22,16 @@ namespace catenary::daemon {
 namespace {
 
 namespace fs = std::filesystem;
-using service::OutMessage;
+using wire::OutMessage;
 
 // Main-loop timing (wall clock).
 constexpr auto kPopTimeout = std::chrono::milliseconds(50);
 constexpr double kTickPeriodS = 0.1;
 constexpr double kStatusPeriodS = 5;
-constexpr double kSummaryPeriodS = 30;   // at most one bad-input summary line per this
 constexpr std::size_t kMaxMessagesPerIteration = 1000;
 // A prediction busy for longer than this counts as a stuck pipeline: no watchdog pings. One
 // prediction of the paper's hoist takes seconds; this is generous.
 constexpr double kPredictorStuckS = 900;
-
-// Set by the signal handlers; polled by Daemon::run().
-std::atomic<bool> g_stop_signal{false};
-std::atomic<bool> g_reload_signal{false};
-static_assert(std::atomic<bool>::is_always_lock_free);
-
-extern "C" void on_stop_signal(int) { g_stop_signal.store(true); }
-extern "C" void on_reload_signal(int) { g_reload_signal.store(true); }
 
 double wall_s() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
@@ -56,103 +41,9 @@ double epoch_s(std::chrono::system_clock::time_point t) {
   return std::chrono::duration<double>(t.time_since_epoch()).count();
 }
 
-bool under_systemd() { return std::getenv("JOURNAL_STREAM") || std::getenv("INVOCATION_ID"); }
-
-// "<3>" etc.: the journal reads sd-daemon priority prefixes on stderr (SyslogLevelPrefix=).
-class SdPriorityFlag final : public spdlog::custom_flag_formatter {
- public:
-  void format(const spdlog::details::log_msg& msg, const std::tm&, spdlog::memory_buf_t& dest) override {
-    const char* p = "<6>";
-    switch (msg.level) {
-      case spdlog::level::trace:
-      case spdlog::level::debug: p = "<7>"; break;
-      case spdlog::level::info: p = "<6>"; break;
-      case spdlog::level::warn: p = "<4>"; break;
-      case spdlog::level::err: p = "<3>"; break;
-      case spdlog::level::critical: p = "<2>"; break;
-      default: break;
-    }
-    dest.append(p, p + 3);
-  }
-  std::unique_ptr<custom_flag_formatter> clone() const override { return std::make_unique<SdPriorityFlag>(); }
-};
-
 void notify(const std::string& text) { sd_notify(0, text.c_str()); }
 
-// The settings whose change needs a new client (a new connection).
-bool same_broker(const mqtt::Options& a, const mqtt::Options& b) {
-  auto subs = [](const mqtt::Options& o) {
-    std::vector<std::pair<std::string, int>> v;
-    for (const auto& s : o.subscriptions) v.emplace_back(s.filter, s.qos);
-    return v;
-  };
-  const auto will = [](const mqtt::Options& o) {
-    return o.will ? o.will->topic + "\n" + o.will->payload : std::string();
-  };
-  return a.host == b.host && a.port == b.port && a.client_id == b.client_id &&
-         a.keepalive_s == b.keepalive_s && a.connect_timeout_s == b.connect_timeout_s &&
-         a.username == b.username && a.password == b.password && a.tls.enabled == b.tls.enabled &&
-         a.tls.ca_file == b.tls.ca_file && a.tls.ca_dir == b.tls.ca_dir &&
-         a.tls.cert_file == b.tls.cert_file && a.tls.key_file == b.tls.key_file &&
-         a.tls.insecure_skip_verify == b.tls.insecure_skip_verify &&
-         a.session_expiry_s == b.session_expiry_s && will(a) == will(b) &&
-         a.backoff.min_s == b.backoff.min_s && a.backoff.max_s == b.backoff.max_s &&
-         a.max_payload_bytes == b.max_payload_bytes && subs(a) == subs(b);
-}
-
-// Fills the client options that the configuration file does not hold: the password, the
-// status will, the subscriptions. False with `error` when the password cannot be read.
-bool complete_broker_options(service::DaemonConfig& c, const service::Monitor& monitor,
-                             std::string* error) {
-  mqtt::Options& o = c.broker;
-  if (!c.password_file.empty()) {
-    auto p = mqtt::read_password_file(c.password_file, error);
-    if (!p) return false;
-    o.password = *p;
-  } else if (!o.username.empty() && std::getenv("CREDENTIALS_DIRECTORY")) {
-    std::string why;
-    if (auto path = mqtt::credential_path("mqtt-password", &why); path && fs::exists(*path)) {
-      auto p = mqtt::read_password_file(*path, error);
-      if (!p) return false;
-      o.password = *p;
-    }
-  }
-  const std::string status = c.topic_prefix + "/status";
-  o.will = mqtt::Will{status, std::string(R"({"state":"offline","version":")") + CATENARY_VERSION + "\"}", 1,
-                      true, 0};
-  o.subscriptions.clear();
-  for (const auto& f : monitor.subscriptions()) o.subscriptions.push_back({f, 1});
-  return true;
-}
-
 }  // namespace
-
-std::shared_ptr<spdlog::logger> make_logger(const std::string& level) {
-  auto sink = std::make_shared<spdlog::sinks::stderr_sink_mt>();
-  auto logger = std::make_shared<spdlog::logger>("catenaryd", sink);
-  auto formatter = std::make_unique<spdlog::pattern_formatter>();
-  if (under_systemd()) {
-    formatter->add_flag<SdPriorityFlag>('*').set_pattern("%*%v");
-  } else {
-    formatter->set_pattern("%Y-%m-%d %H:%M:%S.%e [%l] %v");
-  }
-  logger->set_formatter(std::move(formatter));
-  logger->set_level(spdlog::level::from_str(level));
-  logger->flush_on(spdlog::level::info);
-  return logger;
-}
-
-void install_signal_handlers() {
-  struct sigaction sa {};
-  sigemptyset(&sa.sa_mask);
-  sa.sa_handler = on_stop_signal;
-  sigaction(SIGTERM, &sa, nullptr);
-  sigaction(SIGINT, &sa, nullptr);
-  sa.sa_handler = on_reload_signal;
-  sigaction(SIGHUP, &sa, nullptr);
-  sa.sa_handler = SIG_IGN;
-  sigaction(SIGPIPE, &sa, nullptr);
-}
 
 std::unique_ptr<Daemon> Daemon::create(const std::string& config_file, std::string* error,
                                        int* exit_code) {
@@ -167,9 +58,9 @@ Daemon::~Daemon() {
 
 bool Daemon::init(const std::string& config_file, std::string* error, int* exit_code) {
   *exit_code = kExitUsage;
-  auto config = service::load_daemon_config(config_file, error);
+  auto config = config::load_daemon_config(config_file, error);
   if (!config) return false;
-  config_ = std::make_unique<service::DaemonConfig>(std::move(*config));
+  config_ = std::make_unique<config::DaemonConfig>(std::move(*config));
   logger_ = make_logger(config_->log_level);
   *exit_code = kExitFailure;
 
@@ -194,7 +85,7 @@ bool Daemon::init(const std::string& config_file, std::string* error, int* exit_
   for (const auto& w : outbox_->warnings()) logger_->warn("outbox: {}", w);
 
   predictor_ = std::make_unique<service::BackgroundPredictor>();
-  monitor_ = std::make_unique<service::Monitor>(*config_, *predictor_);
+  monitor_ = std::make_unique<service::Monitor>(config_->monitor, *predictor_);
 
   const alarm::StateStore::LoadResult saved = store_->load();
   switch (saved.status) {
@@ -220,10 +111,13 @@ bool Daemon::init(const std::string& config_file, std::string* error, int* exit_
     logger_->info("{} alarm events from an earlier run are pending: published on connection",
                   outbox_->pending_count());
 
-  if (!complete_broker_options(*config_, *monitor_, error)) return false;
-  std::string valid;
-  if (!config_->broker.validate(&valid)) {
-    *error = config_->file + ": broker options: " + valid;
+  client_options_ = client_options(config_->broker);
+  if (!complete_client_options(client_options_, config_->broker, monitor_->topics().full(wire::kStatusPath),
+                               monitor_->subscriptions(), wall_s(), error))
+    return false;
+  json::Problems problems;
+  if (!check_client_options(client_options_, problems)) {
+    *error = problems.text(config_->file);
     *exit_code = kExitUsage;
     return false;
   }
@@ -232,9 +126,8 @@ bool Daemon::init(const std::string& config_file, std::string* error, int* exit_
 }
 
 bool Daemon::make_client(std::string* error) {
-  mqtt::Options o = config_->broker;
-  o.online_payload = std::string(R"({"state":"online","version":")") + CATENARY_VERSION +
-                     "\",\"since\":" + std::to_string(static_cast<long long>(std::floor(wall_s()))) + "}";
+  mqtt::Options o = client_options_;
+  o.online_payload = online_status_payload(wall_s());
   mqtt::Handlers h;
   h.on_connected = [this](bool) { connected_event_ = true; };
   h.on_delivered = [this](int mid, bool ok, int reason) { on_delivered(mid, ok, reason); };
@@ -274,18 +167,15 @@ void Daemon::publish_event(const std::string& topic, const std::string& payload,
   }
 }
 
-// QoS: retained messages (alarm states, predictions) and other events (command replies)
-// QoS 1; the periodic estimates QoS 0 (the next one supersedes a lost one, and nothing
-// queues up in memory while the broker is away).
+// QoS and retain follow from the message's kind (wire/message.h).
 void Daemon::publish_plain(const OutMessage& m) {
-  const bool is_event = m.topic.compare(0, config_->topic_prefix.size() + 7, config_->topic_prefix + "/event/") == 0;
-  const int qos = (m.retain || is_event) ? 1 : 0;
-  const mqtt::PublishResult r = client_->publish(m.topic, m.payload, qos, m.retain);
+  const std::string topic = monitor_->topics().full(m.path);
+  const mqtt::PublishResult r = client_->publish(topic, m.payload, m.qos(), m.retain());
   if (r.accepted()) {
     ++counters_.published;
   } else {
     ++counters_.publish_rejected;
-    logger_->debug("not published to {}: {}", m.topic, r.error);
+    logger_->debug("not published to {}: {}", topic, r.error);
   }
 }
 
@@ -299,15 +189,37 @@ void Daemon::save_state() {
   }
 }
 
-// Order per docs/alarms.md: outbox add (durable), save the state, publish.
-void Daemon::handle(std::vector<OutMessage>& out) {
+// The native topics first, then each output, which may answer with messages of its own:
+// those are published natively and given to the outputs once more (an answer to an answer is
+// dropped and logged: outputs must not feed each other in a loop).
+void Daemon::handle(std::vector<OutMessage>& out, double now_s) {
   if (out.empty()) return;
+  publish_natively(out);
+  std::vector<OutMessage> more;
+  for (const auto& o : outputs_) o->consume(out, now_s, more);
+  out.clear();
+  if (more.empty()) return;
+  publish_natively(more);
+  std::vector<OutMessage> again;
+  for (const auto& o : outputs_) o->consume(more, now_s, again);
+  if (!again.empty()) logger_->error("{} messages answered to answers of outputs: dropped", again.size());
+}
+
+// Commands from the outputs go through the pipeline's own command path (cmd/<name>).
+void Daemon::take_output_commands(double now_s, std::vector<OutMessage>& out) {
+  for (const auto& o : outputs_)
+    for (const service::InboundCommand& c : o->take_commands())
+      monitor_->on_message(monitor_->topics().full(std::string(wire::kCommandPath) + c.name), c.payload, now_s, out);
+}
+
+// Order per docs/alarms.md: outbox add (durable), save the state, publish.
+void Daemon::publish_natively(const std::vector<OutMessage>& out) {
   std::vector<bool> durable(out.size(), false);
   for (std::size_t i = 0; i < out.size(); ++i) {
-    if (!out[i].event_id) continue;
+    if (!out[i].durable()) continue;
     std::string why;
     logger_->info("alarm event {}: {}", *out[i].event_id, out[i].payload);
-    if (outbox_->add({*out[i].event_id, out[i].topic, out[i].payload, out[i].retain}, &why)) {
+    if (outbox_->add({*out[i].event_id, monitor_->topics().full(out[i].path), out[i].payload, out[i].retain()}, &why)) {
       ++counters_.outbox_added;
       durable[i] = true;
     } else {
@@ -318,15 +230,11 @@ void Daemon::handle(std::vector<OutMessage>& out) {
   if (monitor_->take_alarms_changed()) save_state();
   for (std::size_t i = 0; i < out.size(); ++i) {
     if (durable[i]) {
-      publish_event(out[i].topic, out[i].payload, out[i].retain, *out[i].event_id);
-    } else if (out[i].event_id) {
-      const mqtt::PublishResult r = client_->publish(out[i].topic, out[i].payload, 1, out[i].retain);
-      r.accepted() ? ++counters_.published : ++counters_.publish_rejected;
+      publish_event(monitor_->topics().full(out[i].path), out[i].payload, out[i].retain(), *out[i].event_id);
     } else {
       publish_plain(out[i]);
     }
   }
-  out.clear();
 }
 
 // After every (re)connection: the retained state of every alarm, then the outbox's pending
@@ -334,7 +242,8 @@ void Daemon::handle(std::vector<OutMessage>& out) {
 // them itself after the reconnect, publishing them again would only add duplicates).
 void Daemon::republish_after_connect() {
   ++counters_.reconnect_republishes;
-  for (const OutMessage& m : monitor_->alarm_states()) publish_plain(m);
+  const std::vector<OutMessage> states = monitor_->alarm_states();
+  for (const OutMessage& m : states) publish_plain(m);
   std::size_t again = 0;
   for (const alarm::OutboxMessage& m : outbox_->pending()) {
     {
@@ -347,132 +256,22 @@ void Daemon::republish_after_connect() {
     ++again;
   }
   logger_->info("connected to {}:{}: published {} alarm states and {} pending alarm events",
-                config_->broker.host, config_->broker.port, monitor_->alarm_states().size(), again);
-}
-
-void Daemon::reload() {
-  ++counters_.reloads;
-  logger_->info("SIGHUP: reloading {}", config_->file);
-  std::string error;
-  auto fresh = service::load_daemon_config(config_->file, &error);
-  auto refuse = [&](const std::string& why) {
-    ++counters_.reloads_refused;
-    logger_->error("reload refused, the running configuration stays in use:");
-    std::istringstream lines(why);
-    for (std::string line; std::getline(lines, line);) logger_->error("  {}", line);
-  };
-  if (!fresh) return refuse(error);
-  auto next = std::make_unique<service::DaemonConfig>(std::move(*fresh));
-  auto monitor = std::make_unique<service::Monitor>(*next, *predictor_);
-  if (!complete_broker_options(*next, *monitor, &error)) return refuse(error);
-  if (std::string v; !next->broker.validate(&v)) return refuse("broker options: " + v);
-  if (next->state_dir != config_->state_dir)
-    logger_->warn("state_dir changed to {}: takes effect at the next start (still {})", next->state_dir,
-                  config_->state_dir);
-  for (const auto& note : monitor->restore_alarms(monitor_->alarm_snapshot()))
-    logger_->warn("alarm state: {}", note);
-  monitor->reserve_event_ids_through(outbox_->max_id());
-  const bool reconnect = !same_broker(next->broker, config_->broker) || next->topic_prefix != config_->topic_prefix;
-  next->state_dir = config_->state_dir;
-
-  // The old monitor refers to the old configuration: drop it first.
-  if (reconnect) {
-    client_->stop();
-    std::lock_guard lock(delivery_mutex_);
-    in_flight_.clear();  // those events stay pending in the outbox: republished on connect
-  }
-  monitor_ = std::move(monitor);
-  config_ = std::move(next);
-  logger_->set_level(spdlog::level::from_str(config_->log_level));
-  if (reconnect) {
-    logger_->info("broker settings changed: reconnecting to {}:{}", config_->broker.host, config_->broker.port);
-    client_.reset();
-    std::string why;
-    if (!make_client(&why)) logger_->error("the new MQTT client did not start: {}", why);
-  } else {
-    std::vector<OutMessage> states = monitor_->alarm_states();
-    for (const auto& m : states) publish_plain(m);
-  }
-  save_state();
-  logger_->info("configuration reloaded from {}", config_->file);
-}
-
-std::string Daemon::status_line() const {
-  const mqtt::Stats s = client_->stats();
-  const service::MonitorCounters& m = monitor_->counters();
-  const ingest::IngestCounters in = monitor_->ingest_counters();
-  std::uint64_t rejected = 0;
-  for (auto r : in.rejected) rejected += r;
-  std::size_t active = 0;
-  for (const auto& a : monitor_->alarm_snapshot().alarms) active += a.state.active ? 1 : 0;
-  std::ostringstream o;
-  o << (client_->connected() ? "connected to " : "not connected to ") << config_->broker.host << ":"
-    << config_->broker.port << "; messages " << in.messages << " (" << rejected << " bad); alarms active "
-    << active << "; events " << m.alarm_transitions << ", pending " << outbox_->pending_count()
-    << "; predictions " << m.predictions_applied << "; connects " << s.connects;
-  if (const auto refused = delivery_failures_.load()) o << "; events refused by the broker " << refused;
-  if (const auto failed = outbox_mark_failures_.load() + counters_.outbox_failures + counters_.state_save_failures)
-    o << "; STATE DIRECTORY WRITE FAILURES " << failed;
-  return o.str();
+                client_options_.host, client_options_.port, states.size(), again);
 }
 
 void Daemon::periodic(double now_s) {
-  if (now_s - last_status_s_ >= kStatusPeriodS) {
-    last_status_s_ = now_s;
-    notify("STATUS=" + status_line());
-  }
-
-  // Bad input: the first at once, then one summary line at most every kSummaryPeriodS,
-  // with the reasons and their counts.
-  if (now_s - last_summary_s_ >= kSummaryPeriodS) {
-    const ingest::IngestCounters in = monitor_->ingest_counters();
-    std::string reasons;
-    std::uint64_t total = 0;
-    for (std::size_t r = 0; r < ingest::kRejectionCount; ++r) {
-      const std::uint64_t d = in.rejected[r] - last_rejected_[r];
-      if (d == 0) continue;
-      total += d;
-      reasons += (reasons.empty() ? "" : ", ") + std::string(ingest::rejection_name(static_cast<ingest::Rejection>(r))) +
-                 " " + std::to_string(d);
-    }
-    last_rejected_ = in.rejected;
-    const mqtt::Stats s = client_->stats();
-    const std::uint64_t dropped = s.dropped_oversize + s.dropped_inbox_full;
-    if (dropped != last_dropped_) {
-      reasons += (reasons.empty() ? "" : ", ") + std::string("dropped by the client (oversize or inbox full) ") +
-                 std::to_string(dropped - last_dropped_);
-      total += dropped - last_dropped_;
-      last_dropped_ = dropped;
-    }
-    if (total > 0) {
-      logger_->warn("{} bad input messages (since {:.0f} s ago at most): {}; next summary in {:.0f} s at the earliest",
-                    total, std::min(now_s - last_summary_s_, now_s - started_s_), reasons, kSummaryPeriodS);
-      last_summary_s_ = now_s;
-    }
-  }
-
+  if (timers_.take(status_timer_, now_s)) notify("STATUS=" + status_line());
+  log_bad_input(now_s);
   // Watchdog: only when the network thread and the pipeline both moved since the last ping.
-  if (watchdog_usec_ > 0 && now_s - last_watchdog_s_ >= double(watchdog_usec_) / 2e6) {
-    const std::uint64_t net = client_->progress();
-    const std::uint64_t completed = predictor_->completed();
-    if (completed != last_predictions_completed_ || !predictor_->busy()) {
-      last_predictions_completed_ = completed;
-      predictor_busy_since_s_ = predictor_->busy() ? now_s : -1;
-    } else if (predictor_busy_since_s_ < 0) {
-      predictor_busy_since_s_ = now_s;
-    }
-    const bool predictor_ok = predictor_busy_since_s_ < 0 || now_s - predictor_busy_since_s_ < kPredictorStuckS;
-    const bool loop_ok = counters_.loop_iterations != last_ping_loop_;
-    const bool net_ok = net != last_ping_net_progress_;
-    if (net_ok && loop_ok && predictor_ok) {
+  if (watchdog_ && timers_.take(watchdog_timer_, now_s)) {
+    const WatchdogVerdict v = watchdog_->check(
+        {client_->progress(), counters_.loop_iterations, predictor_->completed(), predictor_->busy()}, now_s);
+    if (v.ping) {
       sd_notify(0, "WATCHDOG=1");
-      last_watchdog_s_ = now_s;
-      last_ping_net_progress_ = net;
-      last_ping_loop_ = counters_.loop_iterations;
     } else {
       logger_->warn("watchdog not pinged: network thread {}, main loop {}, predictor {}",
-                    net_ok ? "moving" : "STUCK", loop_ok ? "moving" : "STUCK", predictor_ok ? "ok" : "STUCK");
-      last_watchdog_s_ = now_s;  // check again after another half period
+                    v.network_ok ? "moving" : "STUCK", v.loop_ok ? "moving" : "STUCK",
+                    v.predictor_ok ? "ok" : "STUCK");
     }
   }
 }
@@ -485,19 +284,25 @@ int Daemon::run() {
   }
   started_s_ = wall_s();
   if (sd_watchdog_enabled(0, &watchdog_usec_) <= 0) watchdog_usec_ = 0;
-  last_watchdog_s_ = last_status_s_ = started_s_;
-  last_summary_s_ = started_s_ - kSummaryPeriodS;
-  last_ping_net_progress_ = client_->progress();
+  tick_timer_ = timers_.add(kTickPeriodS, 0);
+  status_timer_ = timers_.add(kStatusPeriodS, started_s_ + kStatusPeriodS);
+  if (watchdog_usec_ > 0) {
+    const double half_s = double(watchdog_usec_) / 2e6;
+    watchdog_timer_ = timers_.add(half_s, started_s_ + half_s);
+    watchdog_ = std::make_unique<WatchdogGuard>(kPredictorStuckS, client_->progress());
+  }
+  last_summary_s_ = started_s_ - 1e9;
   logger_->info("catenaryd {} running: {} ({} alarms), broker {}:{}, state in {}{}", CATENARY_VERSION,
-                config_->topic_prefix, config_->rules.size(), config_->broker.host, config_->broker.port,
-                config_->state_dir,
+                config_->monitor.topic_prefix, config_->monitor.rules.size(), client_options_.host,
+                client_options_.port, config_->state_dir,
                 watchdog_usec_ ? ", watchdog " + std::to_string(watchdog_usec_ / 1000) + " ms" : "");
   notify("READY=1\nSTATUS=" + status_line());
 
   std::vector<OutMessage> out;
-  while (!stop_requested_ && !g_stop_signal) {
+  const bool event_clock = config_->monitor.event_clock;
+  while (!stop_requested_ && !take_stop_signal()) {
     ++counters_.loop_iterations;
-    if (reload_requested_.exchange(false) | g_reload_signal.exchange(false)) reload();
+    if (reload_requested_.exchange(false) | take_reload_signal()) reload();
     if (connected_event_.exchange(false)) republish_after_connect();
 
     auto msg = client_->pop_message(kPopTimeout);
@@ -507,30 +312,31 @@ int Daemon::run() {
       // wall tick alone evaluates every speed x 0.1 s of event time when a log is fed at that
       // speed: beyond x10 longer than publish_interval_s, too few snapshots for the end-stop
       // window, results that depend on the replay speed.
-      if (config_->event_clock) {
+      if (event_clock) {
         const double received = epoch_s(msg->received);
         monitor_->tick(received, out);
         // A model run takes its wall time whatever the speed: wait for it, so that its result
         // comes at the event time it has in --replay (inline), not speed x run time later
         // (x20 with a 0.6 s run: 12 s of log). Messages wait in the client's inbox meanwhile.
-        while (predictor_->busy() && !g_stop_signal) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        while (predictor_->busy() && !stop_signalled()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
         monitor_->poll_predictions(received, out);
       }
       monitor_->on_message(msg->topic, msg->payload, epoch_s(msg->received), out);
-      handle(out);
+      handle(out, epoch_s(msg->received));
       msg = handled + 1 < kMaxMessagesPerIteration ? client_->pop_message(std::chrono::milliseconds(0)) : std::nullopt;
     }
     const double now = wall_s();
     // Event clock with messages still waiting: the wall tick would see every stream as old as
     // the backlog (the clock is now + the lead of the newest sample handled) and call it stale.
-    const bool backlog = config_->event_clock && handled >= kMaxMessagesPerIteration;
-    if (now - last_tick_s_ >= kTickPeriodS && !backlog) {
-      last_tick_s_ = now;
+    const bool backlog = event_clock && handled >= kMaxMessagesPerIteration;
+    take_output_commands(now, out);
+    if (!backlog && timers_.take(tick_timer_, now)) {
       monitor_->tick(now, out);
+      for (const auto& o : outputs_) o->tick(now, out);
     } else {
       monitor_->poll_predictions(now, out);
     }
-    handle(out);
+    handle(out, now);
     periodic(now);
   }
 

@@ -5,12 +5,13 @@
 
 namespace catenary::estimate {
 
-std::optional<std::string> EndStopOptions::problem() const {
-  if (!(window_s > 0)) return "window_s must be > 0";
-  if (!(min_common_movement > 0)) return "min_common_movement must be > 0";
-  if (!(max_elasticity_deviation > 0)) return "max_elasticity_deviation must be > 0";
-  if (min_samples < 4) return "min_samples must be >= 4";
-  return std::nullopt;
+OptionProblems EndStopOptions::problems() const {
+  OptionProblems out;
+  check_range(out, "window_s", window_s, 5, 3600);
+  check_range(out, "min_common_movement", min_common_movement, 0, 1e308, true);
+  check_range(out, "max_elasticity_deviation", max_elasticity_deviation, 0, 1e308, true);
+  if (min_samples < 4) out.push_back({"min_samples", "expected an integer >= 4"});
+  return out;
 }
 
 EndStopDetector::EndStopDetector(std::size_t count, EndStopOptions options)

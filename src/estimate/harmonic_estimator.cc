@@ -8,13 +8,14 @@
 
 namespace catenary::estimate {
 
-std::optional<std::string> HarmonicOptions::problem() const {
-  if (!(window_s > 0)) return "window_s must be > 0";
-  if (harmonic_count < 1 || harmonic_count > 20) return "harmonic_count must be 1..20";
-  if (!(min_turns > 0)) return "min_turns must be > 0";
-  if (min_samples < std::size_t(2 * harmonic_count + 2)) return "min_samples must exceed 2 H + 1";
-  if (!(robust_quantile >= 0 && robust_quantile < 0.5)) return "robust_quantile must be in [0, 0.5)";
-  return std::nullopt;
+OptionProblems HarmonicOptions::problems() const {
+  OptionProblems out;
+  check_range(out, "window_s", window_s, 2, 600);
+  if (harmonic_count < 1 || harmonic_count > 20) out.push_back({"harmonic_count", "expected an integer in [1, 20]"});
+  check_range(out, "min_turns", min_turns, 0, 1e308, true);
+  if (min_samples < std::size_t(2 * harmonic_count + 2)) out.push_back({"min_samples", "must exceed 2 H + 1"});
+  if (!(robust_quantile >= 0 && robust_quantile < 0.5)) out.push_back({"robust_quantile", "expected a number in [0, 0.5)"});
+  return out;
 }
 
 const Harmonic* HarmonicEstimate::harmonic(int n) const {

@@ -29,16 +29,17 @@ const char* to_string(RotationSource s) {
   return "?";
 }
 
-std::optional<std::string> RotationTrackerOptions::problem() const {
-  if (!(wheel_radius_m > 0)) return "wheel_radius_m must be > 0";
-  if (!(history_s > 0)) return "history_s must be > 0";
-  if (!(max_gap_s > 0)) return "max_gap_s must be > 0";
+OptionProblems RotationTrackerOptions::problems() const {
+  OptionProblems out;
+  check_range(out, "wheel_radius_m", wheel_radius_m, 0, 1e308, true);
+  check_range(out, "history_s", history_s, 0, 1e308, true);
+  check_range(out, "max_gap_s", max_gap_s, 0, 1e308, true);
   if (!(stopped_below_m_per_s >= 0 && moving_above_m_per_s >= stopped_below_m_per_s))
-    return "need 0 <= stopped_below_m_per_s <= moving_above_m_per_s";
+    out.push_back({"stopped_below_m_per_s", "need 0 <= stopped_below_m_per_s <= moving_above_m_per_s"});
   if (!(accel_leave_m_per_s2 >= 0 && accel_enter_m_per_s2 >= accel_leave_m_per_s2))
-    return "need 0 <= accel_leave_m_per_s2 <= accel_enter_m_per_s2";
-  if (!(accel_window_s > 0)) return "accel_window_s must be > 0";
-  return std::nullopt;
+    out.push_back({"accel_leave_m_per_s2", "need 0 <= accel_leave_m_per_s2 <= accel_enter_m_per_s2"});
+  check_range(out, "accel_window_s", accel_window_s, 0, 1e308, true);
+  return out;
 }
 
 RotationTracker::RotationTracker(RotationTrackerOptions options) : options_(options) {

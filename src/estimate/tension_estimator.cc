@@ -9,17 +9,20 @@ double tension_from_pressure_n(const CylinderConfig& c, double pressure_mpa) {
   return pressure_mpa * 1e6 * c.effective_area_m2 + c.offset_n;
 }
 
-std::optional<std::string> TensionOptions::problem() const {
-  if (cylinders.size() < 2) return "at least two cylinders are needed";
+OptionProblems TensionOptions::problems() const {
+  OptionProblems out;
+  if (cylinders.size() < 2) out.push_back({"cylinders", "at least two cylinders are needed"});
   for (std::size_t k = 0; k < cylinders.size(); ++k) {
-    if (!(cylinders[k].effective_area_m2 > 0) || !std::isfinite(cylinders[k].offset_n))
-      return "cylinder " + std::to_string(k + 1) + ": effective_area_m2 must be > 0";
+    // Fields of cylinder k are named "cylinders/<k-1>/<field>".
+    const std::string at = "cylinders/" + std::to_string(k) + "/";
+    check_range(out, (at + "effective_area_m2").c_str(), cylinders[k].effective_area_m2, 0, 1e308, true);
+    check_finite(out, (at + "offset_n").c_str(), cylinders[k].offset_n);
   }
-  if (!(smoothing_time_constant_s >= 0)) return "smoothing_time_constant_s must be >= 0";
-  if (!(band_window_s > 0)) return "band_window_s must be > 0";
-  if (!(band_record_interval_s >= 0)) return "band_record_interval_s must be >= 0";
-  if (!(max_sample_age_s > 0)) return "max_sample_age_s must be > 0";
-  return std::nullopt;
+  check_range(out, "smoothing_time_constant_s", smoothing_time_constant_s, 0, 600);
+  check_range(out, "band_window_s", band_window_s, 1, 3600);
+  check_range(out, "band_record_interval_s", band_record_interval_s, 0, 1e308);
+  check_range(out, "max_sample_age_s", max_sample_age_s, 0, 1e308, true);
+  return out;
 }
 
 TensionEstimator::TensionEstimator(TensionOptions options)

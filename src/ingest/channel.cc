@@ -34,18 +34,4 @@ const char* unit_of(ChannelKind kind) {
   return "";
 }
 
-std::string default_topic(ChannelId c) {
-  const std::string k = std::to_string(c.index);
-  switch (c.kind) {
-    case ChannelKind::kSheaveDeflection: return "in/sheave/" + k + "/deflection";
-    case ChannelKind::kDrumDeflection: return "in/drum/deflection";
-    case ChannelKind::kEqualizerPressure: return "in/equalizer/" + k + "/pressure";
-    case ChannelKind::kWinderSpeed: return "in/winder/speed";
-    case ChannelKind::kWinderPosition: return "in/winder/position";
-    case ChannelKind::kWinderPayload: return "in/winder/payload";
-    case ChannelKind::kCatenaryTransverse: return "in/catenary/" + k + "/transverse";
-  }
-  return {};
-}
-
 }  // namespace catenary::ingest

@@ -3,18 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fmt/format.h>
 
 namespace catenary::ingest {
 
 namespace {
 
 // Numbers in messages: three significant digits, whole numbers from 100 up.
-std::string num(double v) {
-  char buffer[48];
-  if (std::fabs(v) >= 100) std::snprintf(buffer, sizeof buffer, "%.0f", v);
-  else std::snprintf(buffer, sizeof buffer, "%.3g", v);
-  return buffer;
-}
+std::string num(double v) { return std::fabs(v) >= 100 ? fmt::format("{:.0f}", v) : fmt::format("{:.3g}", v); }
 
 std::string plural(uint64_t n, const char* one, const char* many) {
   return std::to_string(n) + " " + (n == 1 ? one : many);

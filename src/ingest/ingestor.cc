@@ -2,21 +2,17 @@
 
 namespace catenary::ingest {
 
-Ingestor::Ingestor(TopicMap topics, BufferOptions options)
-    : topics_(std::move(topics)), buffers_(topics_.size(), ChannelBuffer(options)) {}
+Ingestor::Ingestor(std::vector<ChannelConversion> channels, BufferOptions options)
+    : channels_(std::move(channels)), buffers_(channels_.size(), ChannelBuffer(options)) {}
 
-const Route* Ingestor::route(std::string_view topic) {
-  const Route* r = topics_.find(topic);
-  if (!r) {
-    ++unrouted_.messages;
-    ++unrouted_[Rejection::kUnknownTopic];
-  }
-  return r;
+void Ingestor::count_unrouted() {
+  ++unrouted_.messages;
+  ++unrouted_[Rejection::kUnknownTopic];
 }
 
-PushOutcome Ingestor::push(const Route& route, const SampleBlock& raw,
-                           std::optional<double> reference_time_s) {
-  ChannelBuffer& buffer = buffers_[route.slot];
+PushOutcome Ingestor::push(size_t slot, const SampleBlock& raw, std::optional<double> reference_time_s) {
+  ChannelBuffer& buffer = buffers_[slot];
+  const ChannelConversion& route = channels_[slot];
   if (route.scale == 1 && route.offset == 0) return buffer.push(raw, reference_time_s);
   scratch_.t0_s = raw.t0_s;
   scratch_.dt_s = raw.dt_s;
@@ -30,15 +26,14 @@ PushOutcome Ingestor::push(const Route& route, const SampleBlock& raw,
   return buffer.push(scratch_, reference_time_s);
 }
 
-void Ingestor::count_rejection(const Route& route, Rejection reason) {
-  buffers_[route.slot].count_rejection(reason);
-}
+void Ingestor::count_rejection(size_t slot, Rejection reason) { buffers_[slot].count_rejection(reason); }
 
-void Ingestor::count_unknown_fields(const Route& route) { buffers_[route.slot].count_unknown_fields(); }
+void Ingestor::count_unknown_fields(size_t slot) { buffers_[slot].count_unknown_fields(); }
 
 const ChannelBuffer* Ingestor::buffer(ChannelId channel) const {
-  const Route* r = topics_.find(channel);
-  return r ? &buffers_[r->slot] : nullptr;
+  for (size_t slot = 0; slot < channels_.size(); ++slot)
+    if (channels_[slot].channel == channel) return &buffers_[slot];
+  return nullptr;
 }
 
 IngestCounters Ingestor::counters() const {
@@ -48,7 +43,7 @@ IngestCounters Ingestor::counters() const {
 }
 
 ChannelHealth Ingestor::health(size_t slot, const HealthOptions& options, double t_s) const {
-  const ChannelId channel = topics_.routes()[slot].channel;
+  const ChannelId channel = channels_[slot].channel;
   return evaluate_health(buffers_[slot], channel, options.of(channel.kind), t_s);
 }
 

@@ -4,39 +4,54 @@
 #include <fstream>
 #include <iostream>
 
-#include "catenary/alarm/alarm_json.h"
-#include "catenary/ingest/recorded_log.h"
 #include "catenary/service/monitor.h"
+#include "catenary/wire/recorded_log.h"
 
 namespace catenary::service {
 
 namespace {
 
-void write_out(std::ostream& out, double t_s, std::vector<OutMessage>& messages, ReplaySummary& summary) {
-  for (const OutMessage& m : messages) {
-    ingest::LogRecord r{t_s, m.topic, m.payload, m.retain};
-    ingest::write_log_record(out, r);
+void write_records(std::ostream& out, const wire::Topics& topics, double t_s,
+                   const std::vector<wire::OutMessage>& messages, ReplaySummary& summary) {
+  for (const wire::OutMessage& m : messages) {
+    wire::LogRecord r{t_s, topics.full(m.path), m.payload, m.retain()};
+    wire::write_log_record(out, r);
     ++summary.published;
     if (m.event_id) ++summary.alarm_transitions;
   }
+}
+
+// As the daemon does (daemon.cc, Daemon::handle): the messages, then each output's answers.
+void write_out(std::ostream& out, const wire::Topics& topics, double t_s, std::vector<wire::OutMessage>& messages,
+               std::span<Output* const> outputs, ReplaySummary& summary) {
+  write_records(out, topics, t_s, messages, summary);
+  std::vector<wire::OutMessage> more;
+  for (Output* o : outputs) o->consume(messages, t_s, more);
   messages.clear();
+  if (more.empty()) return;
+  write_records(out, topics, t_s, more, summary);
+  std::vector<wire::OutMessage> again;
+  for (Output* o : outputs) o->consume(more, t_s, again);
+  if (!again.empty()) summary.notes.push_back(std::to_string(again.size()) + " answers to answers of outputs dropped");
 }
 
 }  // namespace
 
-ReplaySummary replay_log(const DaemonConfig& config, std::istream& log, std::ostream& out) {
+ReplaySummary replay_log(const config::MonitorConfig& config, std::istream& log, std::ostream& out,
+                         std::span<Output* const> outputs) {
   ReplaySummary summary;
   InlinePredictor predictor;
   Monitor monitor(config, predictor);
-  std::vector<OutMessage> pending;
-  for (OutMessage& m : monitor.alarm_states()) pending.push_back(std::move(m));
-  ingest::LogReader reader(log);
+  const wire::Topics& topics = monitor.topics();
+  std::vector<wire::OutMessage> pending;
+  for (wire::OutMessage& m : monitor.alarm_states()) pending.push_back(std::move(m));
+  wire::LogReader reader(log);
   double clock_s = 0;
   bool started = false;
   for (;;) {
-    const ingest::LogLine line = reader.next();
-    if (line.kind == ingest::LogLine::Kind::kEnd) break;
-    if (line.kind != ingest::LogLine::Kind::kRecord) {
+    const wire::LogLine line = reader.next();
+    if (line.kind == wire::LogLine::Kind::kEnd) break;
+    if (line.kind != wire::LogLine::Kind::kRecord) {
       ++summary.bad_lines;
       summary.notes.push_back(line.error);
       continue;
@@ -45,21 +60,25 @@ ReplaySummary replay_log(const DaemonConfig& config, std::istream& log, std::ost
     if (!started) {
       started = true;
       clock_s = t;
-      write_out(out, clock_s, pending, summary);
+      write_out(out, topics, clock_s, pending, outputs, summary);
     }
     // The clock never goes back, even if the log's receive times do.
     if (t > clock_s) clock_s = t;
+    for (Output* o : outputs)
+      for (const InboundCommand& c : o->take_commands())
+        monitor.on_message(topics.full(std::string(wire::kCommandPath) + c.name), c.payload, clock_s, pending);
     monitor.tick(clock_s, pending);
+    for (Output* o : outputs) o->tick(clock_s, pending);
     monitor.on_message(line.record.topic, line.record.payload, clock_s, pending);
-    write_out(out, clock_s, pending, summary);
+    write_out(out, topics, clock_s, pending, outputs, summary);
     ++summary.records;
   }
   if (started) {
     // One last evaluation at the final message's time (later, every stream would be stale).
     monitor.tick(clock_s, pending);
-    write_out(out, clock_s, pending, summary);
+    write_out(out, topics, clock_s, pending, outputs, summary);
   }
-  for (const OutMessage& m : monitor.alarm_states()) {
+  for (const wire::OutMessage& m : monitor.alarm_states()) {
     const nlohmann::json j = nlohmann::json::parse(m.payload, nullptr, false);
     if (!j.is_object() || !j.value("active", false)) continue;
     summary.active_alarms.push_back(j.value("type", std::string()) + "/" + j.value("subject", std::string()) +
@@ -68,8 +87,8 @@ ReplaySummary replay_log(const DaemonConfig& config, std::istream& log, std::ost
   return summary;
 }
 
-int run_replay(const DaemonConfig& config, const std::string& log_file, const std::string& out_file,
-               std::string* error) {
+int run_replay(const config::MonitorConfig& config, const std::string& log_file, const std::string& out_file,
+               std::string* error, std::span<Output* const> outputs) {
   std::ifstream log(log_file, std::ios::binary);
   if (!log) {
     if (error) *error = "cannot open the log " + log_file;
@@ -84,7 +103,7 @@ int run_replay(const DaemonConfig& config, const std::string& log_file, const st
     }
   }
   std::ostream& out = out_file.empty() ? std::cout : file;
-  const ReplaySummary s = replay_log(config, log, out);
+  const ReplaySummary s = replay_log(config, log, out, outputs);
   out.flush();
   for (const std::string& note : s.notes) std::fprintf(stderr, "%s: %s\n", log_file.c_str(), note.c_str());
   std::fprintf(stderr, "replayed %zu messages (%zu bad lines); %zu published, %zu alarm transitions\n",

@@ -7,6 +7,6 @@ add_library(catenary::synth ALIAS catenary_synth)
 target_include_directories(catenary_synth PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
 target_link_libraries(catenary_synth
-  PUBLIC catenary::model catenary::config catenary::ingest catenary::ingest_json
-  PRIVATE catenary_warnings)
+  PUBLIC catenary::model catenary::config catenary::ingest catenary::wire
+  PRIVATE fmt::fmt catenary_warnings)
 target_compile_features(catenary_synth PUBLIC cxx_std_20)

@@ -6,10 +6,12 @@
 #include <cstdio>
 #include <numbers>
 #include <optional>
+#include <fmt/format.h>
 
-#include "catenary/ingest/payload_encoder.h"
 #include "catenary/model/simulation.h"
 #include "catenary/model/tension.h"
+#include "catenary/wire/payload_encoder.h"
+#include "catenary/wire/topics.h"
 
 namespace catenary::synth {
 
@@ -113,19 +115,14 @@ class Imbalance {
   std::vector<std::vector<Component>> components_;
 };
 
-std::string fmt6(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.6f", v);
-  return buf;
-}
+std::string fmt6(double v) { return fmt::format("{:.6f}", v); }
 
 // A bad payload in place of `block` (fault `malformed`), chosen by `rng`: broken JSON, NaN as
 // text, NaN bare, a time as a string, samples as a string. Each one decode_payload refuses.
 std::string malformed_payload(const ingest::SampleBlock& block, const std::string& good, Rng& rng) {
   const std::string t0 = fmt6(block.t0_s);
   const std::string seq = block.seq ? ", \"seq\": " + std::to_string(*block.seq) : "";
-  char dt[64];
-  std::snprintf(dt, sizeof dt, "%.9g", block.dt_s);
+  const std::string dt = fmt::format("{:.9g}", block.dt_s);
   switch (rng.next() % 5) {
     case 0: return good.substr(0, good.size() / 2);  // torn JSON
     case 1: return "{\"t0\": " + t0 + ", \"dt\": " + dt + ", \"v\": [\"NaN\"]" + seq + "}";
@@ -148,7 +145,7 @@ void emit_stream(const Scenario& s, double duration_s, const ChannelId& id, cons
     if (f.channel == id) faults.push_back(&f);
   Rng latency(stream_seed(s.seed, name, "latency"));
   Rng fault_rng(stream_seed(s.seed, name, "faults"));
-  const std::string topic = s.topic_prefix + "/" + ingest::default_topic(id);
+  const std::string topic = s.topic_prefix + "/" + wire::input_path(id);
   const long per_block = std::lround(stream.rate_hz * stream.block_s);
   const double dt = 1.0 / stream.rate_hz;
   const long blocks = static_cast<long>(std::floor(duration_s / stream.block_s + 1e-9));
@@ -202,7 +199,7 @@ void emit_stream(const Scenario& s, double duration_s, const ChannelId& id, cons
     r.receive_time_s = block.t0_s + static_cast<double>(per_block) * dt + lat;
     r.topic = topic;
     r.channel = id;
-    r.payload = ingest::encode_payload(block).value_or("");
+    r.payload = wire::encode_payload(block).value_or("");
     if (malformed) {
       r.payload = malformed_payload(block, r.payload, fault_rng);
       r.malformed = true;
@@ -235,13 +232,10 @@ Plan plan_trips(const Scenario& s, std::string* error) {
     const double end_depth = depth + sign * p.profile.distance_m;
     if (end_depth < -1e-6 || end_depth > h.hoisting_height_m + 1e-6) {
       if (error) {
-        char buf[256];
-        std::snprintf(buf, sizeof buf,
-                      "/trips/%zu: the conveyance is %.1f m below its top stop; a %s trip of "
-                      "%.1f m would end at %.1f m, outside the shaft [0, %.1f] m",
-                      i, depth, sign > 0 ? "descending" : "ascending", p.profile.distance_m,
-                      end_depth, h.hoisting_height_m);
-        *error = buf;
+        *error = fmt::format(
+            "/trips/{}: the conveyance is {:.1f} m below its top stop; a {} trip of {:.1f} m would end at "
+            "{:.1f} m, outside the shaft [0, {:.1f}] m",
+            i, depth, sign > 0 ? "descending" : "ascending", p.profile.distance_m, end_depth, h.hoisting_height_m);
       }
       return {};
     }
@@ -362,8 +356,8 @@ GenerateResult generate(const Scenario& s) {
       ingest::SampleBlock block{s.start_epoch_s + t_rel, 0, {p.payload_kg}, static_cast<std::uint64_t>(i)};
       SynthRecord r;
       r.receive_time_s = block.t0_s + lat;
-      r.topic = s.topic_prefix + "/" + ingest::default_topic(id);
-      r.payload = ingest::encode_payload(block).value_or("");
+      r.topic = s.topic_prefix + "/" + wire::input_path(id);
+      r.payload = wire::encode_payload(block).value_or("");
       r.channel = id;
       out.push_back(r);
     }

@@ -2,7 +2,10 @@ catenary_test(alarm_tests
   SOURCES
     alarm_engine_test.cc
     alarm_id_test.cc
-    alarm_json_test.cc
+    durable_file_test.cc
+    state_file_json_test.cc
     outbox_test.cc
     state_store_test.cc
   LIBS catenary::alarm catenary::alarm_store)
+# durable_file.h is the store's own header (not public): its tests read it from src/.
+target_include_directories(alarm_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/alarm)

@@ -5,16 +5,7 @@
 namespace catenary::alarm {
 namespace {
 
-TEST(AlarmId, ContractSubjectsAndTopics) {
-  EXPECT_EQ(collision_id(3).topic_suffix(), "alarm/collision/catenary-3-4");
-  EXPECT_EQ(amplitude_id(1).topic_suffix(), "alarm/amplitude/catenary-1");
-  EXPECT_EQ(resonance_id(2).topic_suffix(), "alarm/resonance/catenary-2");
-  EXPECT_EQ(sheave_deflection_id(4).topic_suffix(), "alarm/deflection/sheave-4");
-  EXPECT_EQ(drum_deflection_id().topic_suffix(), "alarm/deflection/drum");
-  EXPECT_EQ(imbalance_id(2).topic_suffix(), "alarm/imbalance/rope-2");
-  EXPECT_EQ(equalizer_id(1).topic_suffix(), "alarm/equalizer/cylinder-1");
-  EXPECT_EQ(sensor_id("sheave-4-deflection").topic_suffix(), "alarm/sensor/sheave-4-deflection");
-  EXPECT_EQ(model_id().topic_suffix(), "alarm/model/prediction");
+TEST(AlarmId, ContractSubjects) {
   for (const AlarmId& id : {collision_id(3), amplitude_id(1), resonance_id(2),
                             sheave_deflection_id(4), drum_deflection_id(), imbalance_id(2),
                             equalizer_id(1), sensor_id("sheave-4-deflection"), model_id()})

@@ -86,8 +86,8 @@ TEST(EndStopDetector, BadSnapshotsAreRefusedWithAReason) {
   EXPECT_TRUE(d.push(1, nan));
   EXPECT_TRUE(d.push(2, three));
   EXPECT_FALSE(d.evaluate().valid);
-  EXPECT_FALSE(EndStopOptions{}.problem());
-  EXPECT_TRUE(EndStopOptions{.window_s = -1}.problem());
+  EXPECT_TRUE(EndStopOptions{}.problems().empty());
+  EXPECT_FALSE(EndStopOptions{.window_s = -1}.problems().empty());
 }
 
 }  // namespace

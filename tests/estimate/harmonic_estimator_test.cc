@@ -208,10 +208,10 @@ TEST(HarmonicEstimator, TooFewTurnsOrNoAngleGiveNoEstimateButAReason) {
 }
 
 TEST(HarmonicEstimator, OptionsValidateThemselves) {
-  EXPECT_FALSE(HarmonicOptions{}.problem());
-  EXPECT_TRUE(HarmonicOptions{.window_s = 0}.problem());
-  EXPECT_TRUE(HarmonicOptions{.harmonic_count = 0}.problem());
-  EXPECT_TRUE(HarmonicOptions{.robust_quantile = 0.6}.problem());
+  EXPECT_TRUE(HarmonicOptions{}.problems().empty());
+  EXPECT_FALSE(HarmonicOptions{.window_s = 0}.problems().empty());
+  EXPECT_FALSE(HarmonicOptions{.harmonic_count = 0}.problems().empty());
+  EXPECT_FALSE(HarmonicOptions{.robust_quantile = 0.6}.problems().empty());
 }
 
 }  // namespace

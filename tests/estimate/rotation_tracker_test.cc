@@ -118,8 +118,8 @@ TEST(RotationTracker, BadSamplesAndOptionsAreRefused) {
   EXPECT_EQ(pr.accepted, 2u);
   EXPECT_EQ(pr.refused, 1u);
   EXPECT_EQ(r.push_speed(0.0, 0.02, c).accepted, 0u);  // not after the newest sample
-  EXPECT_TRUE(RotationTrackerOptions{}.problem());     // radius 0
-  EXPECT_FALSE(testing::paper_tracker().options().problem());
+  EXPECT_FALSE(RotationTrackerOptions{}.problems().empty());     // radius 0
+  EXPECT_TRUE(testing::paper_tracker().options().problems().empty());
 }
 
 }  // namespace

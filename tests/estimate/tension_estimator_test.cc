@@ -36,7 +36,7 @@ TEST(TensionEstimator, PressureTimesAreaIsTension) {
 TEST(TensionEstimator, ImbalanceCoefficientsOfThePaperComeBack) {
   const std::vector<double> b{1.31, 0.89, 0.91, 0.89};
   TensionEstimator est(paper_options());
-  ASSERT_FALSE(paper_options().problem());
+  ASSERT_TRUE(paper_options().problems().empty());
   // Cruise of the paper's trip: 15 .. 65 s.
   auto s = testing::trip_pressures(b, 65, 50, 0.01, 3);
   push_series(est, s);
@@ -96,7 +96,7 @@ TEST(TensionEstimator, StaleOrMissingCylindersAndBadSamplesGiveReasons) {
   const PushResult r = est.push_pressure(7, 0, 0.1, p);
   EXPECT_EQ(r.refused, 3u);
   EXPECT_NE(r.reason.find("cylinder 8"), std::string::npos);
-  EXPECT_TRUE(TensionOptions{}.problem());
+  EXPECT_FALSE(TensionOptions{}.problems().empty());
 }
 
 TEST(LoadState, PayloadStreamDecidesAtHalfTheRatedPayload) {

@@ -302,13 +302,15 @@ TEST(SecuritySources, OnlyInsecureSkipVerifyTurnsTlsVerificationOff) {
   const std::string client = read_text((root / "src/mqtt/client.cc").string());
   EXPECT_NE(client.find("TLS certificate verification is DISABLED"), std::string::npos);
   EXPECT_NE(client.find("connected WITHOUT TLS certificate verification"), std::string::npos);
-  // Nothing sets the option but the configuration reader (and the CLI tools have no flag).
+  // Nothing sets the option but the configuration reader and the daemon, which copies it
+  // from the configuration into the client's options (the CLI tools have no flag).
   for (const char* dir : {"src", "tools"})
     for (const auto& e : std::filesystem::recursive_directory_iterator(root / dir)) {
       if (!e.is_regular_file() || e.path().extension() != ".cc") continue;
       static const std::regex assignment(R"(insecure_skip_verify\s*=[^=])");
       if (!std::regex_search(read_text(e.path().string()), assignment)) continue;
-      EXPECT_EQ(std::filesystem::relative(e.path(), root).string(), "src/service/daemon_config.cc");
+      const std::string file = std::filesystem::relative(e.path(), root).string();
+      EXPECT_TRUE(file == "src/config/daemon_config.cc" || file == "src/daemon/broker_options.cc") << file;
     }
 }
 

@@ -10,9 +10,9 @@
 #include <string>
 
 #include "catenary/config/hoist_file.h"
-#include "catenary/ingest/topic_map.h"
+#include "catenary/wire/topic_map.h"
 #include "catenary/json/reader.h"
-#include "catenary/service/daemon_config.h"
+#include "catenary/config/daemon_config.h"
 #include "fuzz_check.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -31,16 +31,17 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     d["hoist_file"] = "hoists/yaoqiao.json";
   catenary::json::Problems problems;
   const auto config =
-      catenary::service::read_daemon_config(*doc, std::string(CATENARY_SOURCE_DIR) + "/config", problems);
+      catenary::config::read_daemon_config(*doc, std::string(CATENARY_SOURCE_DIR) + "/config", problems);
   FUZZ_CHECK(config.has_value() == problems.empty());
   if (config) {
     std::string why;
-    FUZZ_CHECK(catenary::ingest::TopicMap::build(config->topics, &why).has_value());
-    FUZZ_CHECK(!config->rules.empty());
-    for (const auto& rule : config->rules) FUZZ_CHECK(rule.check().empty());
-    FUZZ_CHECK(config->prediction.min_interval_s <= config->prediction.interval_s);
-    FUZZ_CHECK(config->estimation.tension.cylinders.size() ==
-               static_cast<size_t>(config->hoist.rope_count()));
+    const catenary::config::MonitorConfig& m = config->monitor;
+    FUZZ_CHECK(catenary::wire::TopicMap::build(m.topics, &why).has_value());
+    FUZZ_CHECK(!m.rules.empty());
+    for (const auto& rule : m.rules) FUZZ_CHECK(rule.check().empty());
+    FUZZ_CHECK(m.prediction.min_interval_s <= m.prediction.interval_s);
+    FUZZ_CHECK(m.prediction.problems().empty() && m.estimation.problems().empty());
+    FUZZ_CHECK(m.estimation.tension.cylinders.size() == static_cast<size_t>(m.hoist.rope_count()));
   }
   return 0;
 }

@@ -8,18 +8,18 @@
 #include <sstream>
 #include <string>
 
-#include "catenary/ingest/recorded_log.h"
+#include "catenary/wire/recorded_log.h"
 #include "fuzz_check.h"
 
 namespace {
 
-using catenary::ingest::LogLine;
-using catenary::ingest::LogReader;
+using catenary::wire::LogLine;
+using catenary::wire::LogReader;
 
-void check_round_trip(const catenary::ingest::LogRecord& r) {
+void check_round_trip(const catenary::wire::LogRecord& r) {
   FUZZ_CHECK(std::isfinite(r.receive_time_s));
   FUZZ_CHECK(!r.topic.empty());
-  const auto line = catenary::ingest::format_log_line(r);
+  const auto line = catenary::wire::format_log_line(r);
   FUZZ_CHECK(line.has_value());
   std::istringstream in(*line + "\n");
   LogReader again(in);

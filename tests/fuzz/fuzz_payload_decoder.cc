@@ -10,15 +10,15 @@
 #include <string_view>
 
 #include "catenary/ingest/channel_buffer.h"
-#include "catenary/ingest/payload_decoder.h"
+#include "catenary/wire/payload_decoder.h"
 #include "fuzz_check.h"
 
 namespace {
 
 using catenary::ingest::BufferOptions;
 using catenary::ingest::ChannelBuffer;
-using catenary::ingest::DecodedPayload;
-using catenary::ingest::DecodeOptions;
+using catenary::wire::DecodedPayload;
+using catenary::wire::DecodeOptions;
 using catenary::ingest::Rejection;
 
 void check_decoded(const DecodedPayload& d, const DecodeOptions& o, std::string_view payload) {
@@ -57,7 +57,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view input(reinterpret_cast<const char*>(data), size);
   const DecodeOptions options;
 
-  check_decoded(catenary::ingest::decode_payload(input, options), options, input);
+  check_decoded(catenary::wire::decode_payload(input, options), options, input);
 
   // The input as a stream of payloads, one per line, on one channel.
   BufferOptions buffer_options;
@@ -70,7 +70,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (end == std::string_view::npos) end = input.size();
     const std::string_view line = input.substr(start, end - start);
     start = end + 1;
-    const DecodedPayload d = catenary::ingest::decode_payload(line, options);
+    const DecodedPayload d = catenary::wire::decode_payload(line, options);
     check_decoded(d, options, line);
     if (!d.ok()) {
       buffer.count_rejection(d.reason);

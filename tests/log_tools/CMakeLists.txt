@@ -5,7 +5,7 @@ endif()
 
 catenary_test(log_tools_tests
   SOURCES replay_record_test.cc
-  LIBS catenary::synth catenary::ingest_json catenary_test_broker)
+  LIBS catenary::synth catenary::wire catenary_test_broker)
 target_compile_definitions(log_tools_tests PRIVATE
   CATENARY_REPLAY_PATH="$<TARGET_FILE:catenary-replay>"
   CATENARY_RECORD_PATH="$<TARGET_FILE:catenary-record>")

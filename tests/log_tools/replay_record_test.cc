@@ -13,7 +13,7 @@
 #include <sstream>
 #include <thread>
 
-#include "catenary/ingest/recorded_log.h"
+#include "catenary/wire/recorded_log.h"
 #include "catenary/synth/generator.h"
 #include "catenary/synth/scenario_reader.h"
 #include "mosquitto_broker.h"
@@ -32,7 +32,7 @@ std::string slurp(const std::string& p) {
 }
 
 // A small log of the model: 600 messages of every channel of the paper's hoist.
-std::vector<ingest::LogRecord> small_log() {
+std::vector<wire::LogRecord> small_log() {
   const nlohmann::json doc = {
       {"hoist_file", std::string(CATENARY_SOURCE_DIR) + "/config/hoists/yaoqiao.json"},
       {"timing", {{"rest_before_first_s", 1}, {"rest_after_last_s", 1}}},
@@ -42,29 +42,29 @@ std::vector<ingest::LogRecord> small_log() {
   auto s = synth::read_scenario(doc, "", p);
   EXPECT_TRUE(s) << p.text();
   const auto r = synth::generate(*s);
-  std::vector<ingest::LogRecord> out;
+  std::vector<wire::LogRecord> out;
   for (size_t i = 0; i < r.records.size() && i < 600; ++i)
     out.push_back({r.records[i].receive_time_s, r.records[i].topic, r.records[i].payload, std::nullopt});
   return out;
 }
 
-void write_log(const std::string& file, const std::vector<ingest::LogRecord>& records) {
+void write_log(const std::string& file, const std::vector<wire::LogRecord>& records) {
   std::ofstream out(file, std::ios::binary);
-  for (const auto& r : records) ASSERT_TRUE(ingest::write_log_record(out, r));
+  for (const auto& r : records) ASSERT_TRUE(wire::write_log_record(out, r));
 }
 
-std::vector<ingest::LogRecord> read_log(const std::string& file) {
+std::vector<wire::LogRecord> read_log(const std::string& file) {
   std::ifstream in(file, std::ios::binary);
-  ingest::LogReader reader(in);
-  std::vector<ingest::LogRecord> out;
-  for (auto l = reader.next(); l.kind != ingest::LogLine::Kind::kEnd; l = reader.next()) {
-    EXPECT_EQ(l.kind, ingest::LogLine::Kind::kRecord) << l.error;
-    if (l.kind == ingest::LogLine::Kind::kRecord) out.push_back(l.record);
+  wire::LogReader reader(in);
+  std::vector<wire::LogRecord> out;
+  for (auto l = reader.next(); l.kind != wire::LogLine::Kind::kEnd; l = reader.next()) {
+    EXPECT_EQ(l.kind, wire::LogLine::Kind::kRecord) << l.error;
+    if (l.kind == wire::LogLine::Kind::kRecord) out.push_back(l.record);
   }
   return out;
 }
 
-std::vector<Pair> multiset(const std::vector<ingest::LogRecord>& records) {
+std::vector<Pair> multiset(const std::vector<wire::LogRecord>& records) {
   std::vector<Pair> out;
   for (const auto& r : records) out.emplace_back(r.topic, r.payload);
   std::sort(out.begin(), out.end());

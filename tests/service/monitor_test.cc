@@ -1,5 +1,7 @@
 #include "catenary/service/monitor.h"
 
+#include "catenary/config/daemon_config.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,12 +12,12 @@ namespace {
 
 constexpr double kT0 = 1765650000.0;
 
-DaemonConfig test_config() {
+config::MonitorConfig test_config() {
   std::string error;
-  auto c = load_daemon_config(std::string(CATENARY_SOURCE_DIR) + "/config/catenaryd.json", &error);
+  auto c = config::load_daemon_config(std::string(CATENARY_SOURCE_DIR) + "/config/catenaryd.json", &error);
   EXPECT_TRUE(c) << error;
-  c->estimation.startup_grace_s = 0;
-  return *c;
+  c->monitor.estimation.startup_grace_s = 0;
+  return c->monitor;
 }
 
 std::string block(double t0, double dt, const std::vector<double>& v) {
@@ -31,10 +33,10 @@ std::string block(double t0, double dt, const std::vector<double>& v) {
 }
 
 struct Harness {
-  DaemonConfig config = test_config();
+  config::MonitorConfig config = test_config();
   InlinePredictor predictor;
   Monitor monitor{config, predictor};
-  std::vector<OutMessage> out;
+  std::vector<wire::OutMessage> out;
   std::string topic(const std::string& suffix) const { return config.topic_prefix + "/" + suffix; }
   void send(const std::string& suffix, const std::string& payload, double now) {
     monitor.on_message(topic(suffix), payload, now, out);
@@ -43,7 +45,7 @@ struct Harness {
   std::vector<nlohmann::json> on(const std::string& suffix) const {
     std::vector<nlohmann::json> r;
     for (const auto& m : out)
-      if (m.topic == topic(suffix)) r.push_back(nlohmann::json::parse(m.payload));
+      if (m.path == suffix) r.push_back(nlohmann::json::parse(m.payload));
     return r;
   }
 };
@@ -97,8 +99,16 @@ TEST(Monitor, StoppedStreamRaisesASensorAlarmThatCanBeAcknowledged) {
   EXPECT_EQ(events[0]["by"], "shift-lead");
   ASSERT_TRUE(h.out.size() >= 2);
   for (const auto& m : h.out) {
-    if (m.topic == h.topic("event/alarm")) {
+    if (m.path == "event/alarm") {
       EXPECT_TRUE(m.event_id.has_value());
+      EXPECT_EQ(m.kind, wire::Kind::kAlarmEvent);
+      EXPECT_TRUE(m.durable());
+      EXPECT_EQ(m.qos(), 1);
+      EXPECT_FALSE(m.retain());
+    }
+    if (m.path.rfind("alarm/", 0) == 0) {
+      EXPECT_EQ(m.kind, wire::Kind::kAlarmState);
+      EXPECT_TRUE(m.retain());
     }
   }
 }
@@ -169,7 +179,7 @@ TEST(Monitor, RestoredAlarmsKeepTheirStateAndIds) {
   EXPECT_TRUE(h2.monitor.restore_alarms(saved).empty());
   bool active = false;
   for (const auto& m : h2.monitor.alarm_states()) {
-    if (m.topic != h2.topic("alarm/sensor/winder-speed")) continue;
+    if (m.path != "alarm/sensor/winder-speed") continue;
     active = nlohmann::json::parse(m.payload)["active"].get<bool>();
   }
   EXPECT_TRUE(active);

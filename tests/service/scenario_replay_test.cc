@@ -3,10 +3,12 @@
 // those each scenario's `expect` states.
 #include <gtest/gtest.h>
 
+#include "catenary/config/daemon_config.h"
+
 #include <set>
 #include <sstream>
 
-#include "catenary/ingest/recorded_log.h"
+#include "catenary/wire/recorded_log.h"
 #include "catenary/service/replay.h"
 #include "catenary/synth/generator.h"
 #include "catenary/synth/scenario_reader.h"
@@ -16,11 +18,11 @@ namespace {
 
 const std::string kSource = CATENARY_SOURCE_DIR;
 
-DaemonConfig bundled_config() {
+config::MonitorConfig bundled_config() {
   std::string error;
-  auto c = load_daemon_config(kSource + "/config/catenaryd.json", &error);
+  auto c = config::load_daemon_config(kSource + "/config/catenaryd.json", &error);
   EXPECT_TRUE(c) << error;
-  return *c;
+  return c->monitor;
 }
 
 struct ScenarioRun {
@@ -36,12 +38,12 @@ std::string synthesize(const std::string& name, nlohmann::json* expect) {
   const synth::GenerateResult g = synth::generate(*scenario);
   EXPECT_TRUE(g.ok) << g.message;
   std::ostringstream log;
-  for (const auto& r : g.records) ingest::write_log_record(log, {r.receive_time_s, r.topic, r.payload, std::nullopt});
+  for (const auto& r : g.records) wire::write_log_record(log, {r.receive_time_s, r.topic, r.payload, std::nullopt});
   *expect = nlohmann::json::parse(scenario->expect_json);
   return log.str();
 }
 
-ScenarioRun replay(const std::string& log_text, const DaemonConfig& config) {
+ScenarioRun replay(const std::string& log_text, const config::MonitorConfig& config) {
   ScenarioRun run;
   std::istringstream log(log_text);
   std::ostringstream out;
@@ -93,14 +95,14 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, BundledScenario,
 TEST(Replay, SameLogGivesByteIdenticalOutput) {
   nlohmann::json expect;
   const std::string log = synthesize("sensor-faults", &expect);
-  const DaemonConfig config = bundled_config();
+  const config::MonitorConfig config = bundled_config();
   const ScenarioRun a = replay(log, config), b = replay(log, config);
   EXPECT_FALSE(a.output.empty());
   EXPECT_EQ(a.output, b.output);
 }
 
 TEST(Replay, BadLinesAreReportedWithTheirNumbersAndSkipped) {
-  const DaemonConfig config = bundled_config();
+  const config::MonitorConfig config = bundled_config();
   std::istringstream log(
       "{\"t\": 1765650000.1, \"topic\": \"catenary/yaoqiao/main/in/winder/speed\", \"payload\": \"{\\\"t\\\": 1765650000.0, \\\"v\\\": 0}\"}\n"
       "not json at all\n"

@@ -6,6 +6,6 @@ catenary_test(synth_tests
     scenario_reader_test.cc
     generator_test.cc
     synth_tool_test.cc
-  LIBS catenary::synth catenary::ingest_json)
+  LIBS catenary::synth catenary::wire)
 target_compile_definitions(synth_tests PRIVATE CATENARY_SYNTH_PATH="$<TARGET_FILE:catenary-synth>")
 add_dependencies(synth_tests catenary-synth)

@@ -229,7 +229,7 @@ TEST(GeneratorFaults, MalformedPayloadsAreExactlyThoseTheDecoderRefuses) {
   const GenerateResult r = generate(s);
   size_t malformed = 0;
   for (const auto& rec : r.records) {
-    const bool ok = ingest::decode_payload(rec.payload).ok();
+    const bool ok = wire::decode_payload(rec.payload).ok();
     EXPECT_EQ(ok, !rec.malformed) << rec.topic << " " << rec.payload;
     if (rec.malformed) {
       ++malformed;

@@ -1,14 +1,16 @@
-#include "catenary/ingest/payload_encoder.h"
+#include "catenary/wire/payload_encoder.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
-#include "catenary/ingest/payload_decoder.h"
+#include "catenary/wire/payload_decoder.h"
 
-namespace catenary::ingest {
+namespace catenary::wire {
 namespace {
+
+using namespace catenary::ingest;
 
 TEST(PayloadEncoder, BlockIsWrittenWithFixedFormatting) {
   SampleBlock b{1765650000.0, 0.002, {0.12, std::nullopt, -0.02}, 1234};
@@ -53,4 +55,4 @@ TEST(PayloadEncoder, RoundTripThroughTheDecoderKeepsEverySampleToTheMicroUnit) {
 }
 
 }  // namespace
-}  // namespace catenary::ingest
+}  // namespace catenary::wire

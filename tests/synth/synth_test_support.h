@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "catenary/ingest/payload_decoder.h"
+#include "catenary/wire/payload_decoder.h"
 #include "catenary/synth/generator.h"
 #include "catenary/synth/scenario_reader.h"
 
@@ -52,7 +52,7 @@ inline std::vector<const SynthRecord*> on_topic(const GenerateResult& r, const s
 }
 
 inline ingest::SampleBlock decode_ok(const std::string& payload) {
-  auto d = ingest::decode_payload(payload);
+  auto d = wire::decode_payload(payload);
   EXPECT_TRUE(d.ok()) << payload << ": " << d.detail;
   return d.block.value_or(ingest::SampleBlock{});
 }

@@ -8,7 +8,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "catenary/ingest/recorded_log.h"
+#include "catenary/wire/recorded_log.h"
 #include "synth_test_support.h"
 
 namespace catenary::synth {
@@ -59,11 +59,11 @@ TEST(SynthTool, TheSameScenarioWritesAByteIdenticalLogAndAnotherSeedAnother) {
   EXPECT_NE(la, slurp(c));
   // Every line is a record of the contract, in time order.
   std::ifstream in(a);
-  ingest::LogReader reader(in);
+  wire::LogReader reader(in);
   double last = 0;
   size_t n = 0;
-  for (auto line = reader.next(); line.kind != ingest::LogLine::Kind::kEnd; line = reader.next()) {
-    ASSERT_EQ(line.kind, ingest::LogLine::Kind::kRecord) << line.error;
+  for (auto line = reader.next(); line.kind != wire::LogLine::Kind::kEnd; line = reader.next()) {
+    ASSERT_EQ(line.kind, wire::LogLine::Kind::kRecord) << line.error;
     EXPECT_GE(line.record.receive_time_s, last);
     last = line.record.receive_time_s;
     ++n;

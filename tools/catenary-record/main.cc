@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "broker_options.h"
-#include "catenary/ingest/recorded_log.h"
+#include "catenary/wire/recorded_log.h"
 #include "catenary/mqtt/client.h"
 #include "cli.h"
 
@@ -85,12 +85,12 @@ int main(int argc, char** argv) {
       out.flush();
       continue;
     }
-    catenary::ingest::LogRecord r;
+    catenary::wire::LogRecord r;
     r.receive_time_s = std::chrono::duration<double>(m->received.time_since_epoch()).count();
     r.topic = m->topic;
     r.payload = m->payload;
     if (m->retain) r.retain = true;
-    if (!catenary::ingest::write_log_record(out, r)) {
+    if (!catenary::wire::write_log_record(out, r)) {
       std::cerr << "catenary-record: " << out_file << ": write failed\n";
       status = kExitRunFailed;
       break;

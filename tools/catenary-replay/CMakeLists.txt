@@ -4,5 +4,5 @@ if(NOT TARGET PkgConfig::MOSQ)
 endif()
 add_executable(catenary-replay main.cc)
 target_link_libraries(catenary-replay PRIVATE
-  catenary_tools_common catenary::ingest_json catenary::mqtt PkgConfig::MOSQ CLI11::CLI11 catenary_warnings)
+  catenary_tools_common catenary::wire catenary::mqtt PkgConfig::MOSQ CLI11::CLI11 catenary_warnings)
 install(TARGETS catenary-replay RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

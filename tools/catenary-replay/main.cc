@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "broker_options.h"
-#include "catenary/ingest/recorded_log.h"
+#include "catenary/wire/recorded_log.h"
 #include "catenary/json/reader.h"
 #include "catenary/mqtt/client.h"
 #include "cli.h"
@@ -101,11 +101,11 @@ int main(int argc, char** argv) {
     std::cerr << "catenary-replay: " << log_file << ": cannot open\n";
     return kExitUsage;
   }
-  std::vector<catenary::ingest::LogRecord> records;
+  std::vector<catenary::wire::LogRecord> records;
   size_t skipped = 0, filtered = 0;
-  catenary::ingest::LogReader reader(in);
-  for (auto line = reader.next(); line.kind != catenary::ingest::LogLine::Kind::kEnd; line = reader.next()) {
-    if (line.kind != catenary::ingest::LogLine::Kind::kRecord) {
+  catenary::wire::LogReader reader(in);
+  for (auto line = reader.next(); line.kind != catenary::wire::LogLine::Kind::kEnd; line = reader.next()) {
+    if (line.kind != catenary::wire::LogLine::Kind::kRecord) {
       std::cerr << "catenary-replay: " << log_file << ": " << line.error << " (skipped)\n";
       ++skipped;
       continue;

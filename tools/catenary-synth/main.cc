@@ -10,7 +10,7 @@
 #include <string>
 #include <unistd.h>
 
-#include "catenary/ingest/recorded_log.h"
+#include "catenary/wire/recorded_log.h"
 #include "catenary/synth/generator.h"
 #include "catenary/synth/scenario_reader.h"
 
@@ -58,8 +58,8 @@ int main(int argc, char** argv) {
       return kExitRunFailed;
     }
     for (const auto& r : result.records) {
-      catenary::ingest::LogRecord rec{r.receive_time_s, r.topic, r.payload, std::nullopt};
-      if (!catenary::ingest::write_log_record(out, rec)) {
+      catenary::wire::LogRecord rec{r.receive_time_s, r.topic, r.payload, std::nullopt};
+      if (!catenary::wire::write_log_record(out, rec)) {
         std::cerr << "catenary-synth: " << tmp << ": write failed\n";
         out.close();
         std::remove(tmp.c_str());

@@ -6,9 +6,11 @@
 
 #include <CLI/CLI.hpp>
 
+#include "catenary/config/daemon_config.h"
+#include "catenary/daemon/broker_options.h"
 #include "catenary/daemon/daemon.h"
+#include "catenary/daemon/signals.h"
 #include "catenary/mqtt/password_file.h"
-#include "catenary/service/daemon_config.h"
 #include "catenary/service/replay.h"
 
 namespace {
@@ -19,37 +21,36 @@ using catenary::daemon::kExitUsage;
 
 int check_config(const std::string& file) {
   std::string error;
-  const auto config = catenary::service::load_daemon_config(file, &error);
+  const auto config = catenary::config::load_daemon_config(file, &error);
   if (!config) {
     std::cerr << error << (error.empty() || error.back() != '\n' ? "\n" : "");
     return kExitUsage;
   }
-  bool ok = true;
+  catenary::json::Problems problems;
+  catenary::daemon::check_client_options(catenary::daemon::client_options(config->broker), problems);
   std::string why;
-  if (!config->broker.validate(&why)) {
-    std::cerr << file << ": /broker: " << why << (why.empty() || why.back() != '\n' ? "\n" : "");
-    ok = false;
+  if (!config->broker.password_file.empty() &&
+      !catenary::mqtt::read_password_file(config->broker.password_file, &why))
+    problems.add("/broker/password_file", why);
+  if (!problems.empty()) {
+    std::cerr << problems.text(file);
+    return kExitUsage;
   }
-  if (!config->password_file.empty() && !catenary::mqtt::read_password_file(config->password_file, &why)) {
-    std::cerr << file << ": /broker/password_file: " << why << "\n";
-    ok = false;
-  }
-  if (!ok) return kExitUsage;
-  std::cout << file << ": ok: hoist " << config->hoist.site << "/" << config->hoist.hoist << " ("
-            << config->hoist.rope_count() << " ropes), prefix " << config->topic_prefix << ", broker "
-            << config->broker.host << ":" << config->broker.port << ", " << config->rules.size()
-            << " alarms, state in " << config->state_dir << "\n";
+  const auto& m = config->monitor;
+  std::cout << file << ": ok: hoist " << m.hoist.site << "/" << m.hoist.hoist << " (" << m.hoist.rope_count()
+            << " ropes), prefix " << m.topic_prefix << ", broker " << config->broker.host << ":"
+            << config->broker.port << ", " << m.rules.size() << " alarms, state in " << config->state_dir << "\n";
   return kExitOk;
 }
 
 int replay(const std::string& config_file, const std::string& log, const std::string& out) {
   std::string error;
-  const auto config = catenary::service::load_daemon_config(config_file, &error);
+  const auto config = catenary::config::load_daemon_config(config_file, &error);
   if (!config) {
     std::cerr << error << "\n";
     return kExitUsage;
   }
-  const int rc = catenary::service::run_replay(*config, log, out, &error);
+  const int rc = catenary::service::run_replay(config->monitor, log, out, &error);
   if (rc != 0 && !error.empty()) std::cerr << "catenaryd: " << error << "\n";
   return rc;
 }

@@ -1,5 +1,5 @@
-// Alarm identities of the external contract (docs/alarms.md): a type and a subject, published
-// as the retained state topic `alarm/<type>/<subject>` under the service's prefix.
+// Alarm identities of the external contract (docs/alarms.md): a type and a subject, whose
+// retained state the wire format publishes on alarm/<type>/<subject> (wire/topics.h).
 #pragma once
 
 #include <compare>
@@ -27,8 +27,6 @@ struct AlarmId {
   AlarmType type = AlarmType::kModel;
   std::string subject;
 
-  // "alarm/<type>/<subject>", relative to the topic prefix.
-  std::string topic_suffix() const;
   // "<type>/<subject>", for messages and logs.
   std::string text() const;
 

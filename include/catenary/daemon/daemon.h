@@ -14,11 +14,15 @@
 
 #include "catenary/alarm/outbox.h"
 #include "catenary/alarm/state_store.h"
+#include "catenary/config/daemon_config.h"
+#include "catenary/daemon/timer_set.h"
+#include "catenary/daemon/watchdog.h"
 #include "catenary/ingest/rejection.h"
 #include "catenary/mqtt/client.h"
-#include "catenary/service/daemon_config.h"
 #include "catenary/service/monitor.h"
+#include "catenary/service/output.h"
 #include "catenary/service/predictor.h"
+#include "catenary/wire/message.h"
 
 namespace spdlog {
 class logger;
@@ -30,15 +34,6 @@ namespace catenary::daemon {
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;      // runtime failure (state directory, credentials, ...)
 inline constexpr int kExitUsage = 2;        // bad command line or configuration
-
-// The logger every part of the daemon uses: stderr; without timestamps and with sd-daemon
-// priority prefixes ("<3>") when run by systemd (JOURNAL_STREAM or INVOCATION_ID set), which
-// adds its own; with timestamps otherwise. `level` as in the configuration ("info", ...).
-std::shared_ptr<spdlog::logger> make_logger(const std::string& level);
-
-// SIGTERM/SIGINT request a stop, SIGHUP a reload; the handlers only set atomic flags that
-// Daemon::run() polls. SIGPIPE is ignored.
-void install_signal_handlers();
 
 struct Counters {
   std::uint64_t loop_iterations = 0;
@@ -82,23 +77,30 @@ class Daemon {
   bool init(const std::string& config_file, std::string* error, int* exit_code);
   bool make_client(std::string* error);
   void republish_after_connect();
-  void handle(std::vector<service::OutMessage>& out);
+  void handle(std::vector<wire::OutMessage>& out, double now_s);
+  void publish_natively(const std::vector<wire::OutMessage>& out);
+  void take_output_commands(double now_s, std::vector<wire::OutMessage>& out);
   void publish_event(const std::string& topic, const std::string& payload, bool retain,
                      std::uint64_t event_id);
-  void publish_plain(const service::OutMessage& m);
+  void publish_plain(const wire::OutMessage& m);
   void on_delivered(int mid, bool ok, int reason);
   void save_state();
-  void reload();
+  void reload();                         // reload.cc
   void periodic(double now_s);
-  std::string status_line() const;
+  std::string status_line() const;       // status.cc
+  void log_bad_input(double now_s);      // status.cc
 
   // In dependency order: constructed top down, destroyed bottom up.
-  std::unique_ptr<service::DaemonConfig> config_;
+  std::unique_ptr<config::DaemonConfig> config_;
+  mqtt::Options client_options_;         // from config_->broker, completed
   std::shared_ptr<spdlog::logger> logger_;
   std::unique_ptr<alarm::StateStore> store_;
   std::unique_ptr<alarm::Outbox> outbox_;
   std::unique_ptr<service::BackgroundPredictor> predictor_;
   std::unique_ptr<service::Monitor> monitor_;
+  // The outputs beside the native topics (Sparkplug B, the trip history), in the order they
+  // are given each batch.
+  std::vector<std::unique_ptr<service::Output>> outputs_;
 
   // Held across publish() and the recording of its mid, and in on_delivered (which may run
   // on the network thread before publish() returns).
@@ -114,19 +116,16 @@ class Daemon {
   std::atomic<std::uint64_t> outbox_mark_failures_{0};
   Counters counters_;
 
-  // Periodic bookkeeping (main loop).
+  // The main loop's periodic work (wall clock s).
   double started_s_ = 0;
-  double last_tick_s_ = 0;
-  double last_status_s_ = 0;
-  double last_summary_s_ = 0;
-  double last_watchdog_s_ = 0;
+  TimerSet timers_;
+  std::size_t tick_timer_ = 0, status_timer_ = 0, summary_timer_ = 0, watchdog_timer_ = 0;
   std::uint64_t watchdog_usec_ = 0;
-  std::uint64_t last_ping_net_progress_ = 0;
-  std::uint64_t last_ping_loop_ = 0;
-  std::uint64_t last_predictions_completed_ = 0;
-  double predictor_busy_since_s_ = -1;
-  std::array<std::uint64_t, ingest::kRejectionCount> last_rejected_{};
-  std::uint64_t last_dropped_ = 0;
+  std::unique_ptr<WatchdogGuard> watchdog_;
+  // The bad-input summary: what was counted at the last summary line.
+  std::array<std::uint64_t, ingest::kRejectionCount> summarised_rejected_{};
+  std::uint64_t summarised_dropped_ = 0;
+  double last_summary_s_ = 0;
 };
 
 }  // namespace catenary::daemon

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "catenary/option_problems.h"
+
 namespace catenary::estimate {
 
 struct EndStopOptions {
@@ -21,7 +23,8 @@ struct EndStopOptions {
                                             // "not decidable" (cruise only, rest)
   double max_elasticity_deviation = 0.5;    // elasticity below 1 - this: flagged
   std::size_t min_samples = 50;
-  std::optional<std::string> problem() const;
+  // Every problem, each naming its field (empty when usable).
+  OptionProblems problems() const;
 };
 
 struct CylinderEqualisation {

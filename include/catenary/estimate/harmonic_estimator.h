@@ -12,6 +12,7 @@
 
 #include "catenary/estimate/rotation_tracker.h"
 #include "catenary/estimate/sample_window.h"
+#include "catenary/option_problems.h"
 
 namespace catenary::estimate {
 
@@ -23,7 +24,8 @@ struct HarmonicOptions {
   double robust_quantile = 0.005; // amplitude = (Q(1 - q) - Q(q)) / 2 of the window
   double chunk_s = 1.0;           // normal-equation sums are kept per chunk of this length;
                                   // the fit window is the chunks that start within window_s
-  std::optional<std::string> problem() const;
+  // Every problem, each naming its field (empty when usable).
+  OptionProblems problems() const;
 };
 
 struct Harmonic {

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "catenary/estimate/sample_window.h"
+#include "catenary/option_problems.h"
 
 namespace catenary::estimate {
 
@@ -29,8 +30,8 @@ struct RotationTrackerOptions {
   double accel_enter_m_per_s2 = 0.10;        // d|c|/dt beyond this: accelerating/decelerating
   double accel_leave_m_per_s2 = 0.05;        // ... until it falls back below this
   double accel_window_s = 1.0;               // dc/dt is the LS slope of c over this window
-  // Empty when usable; otherwise what is wrong, naming the option.
-  std::optional<std::string> problem() const;
+  // Every problem, each naming its field (empty when usable).
+  OptionProblems problems() const;
 };
 
 struct RotationState {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "catenary/estimate/sample_window.h"
+#include "catenary/option_problems.h"
 
 namespace catenary::estimate {
 
@@ -27,7 +28,8 @@ struct TensionOptions {
   double band_window_s = 60;              // min/max of b_k over this window (about a trip)
   double band_record_interval_s = 0.1;    // b_k enters the band window at most this often
   double max_sample_age_s = 2.0;          // a cylinder older than this (vs the newest) is stale
-  std::optional<std::string> problem() const;
+  // Every problem, each naming its field (empty when usable).
+  OptionProblems problems() const;
 };
 
 struct TensionEstimate {

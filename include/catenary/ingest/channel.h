@@ -1,4 +1,5 @@
-// The input channels of one hoist (interface.md "Inputs"), their names, units and topics.
+// The input channels of one hoist (docs/interface.md "Inputs"), their names and units. Their
+// topics are the wire format's (catenary/wire/topics.h).
 #pragma once
 
 #include <cstddef>
@@ -10,13 +11,13 @@ namespace catenary::ingest {
 // mm, MPa, m/s, m, kg; a site gateway using other units is converted by a Route's scale and
 // offset before anything is stored.
 enum class ChannelKind {
-  kSheaveDeflection,    // in/sheave/<k>/deflection, mm
-  kDrumDeflection,      // in/drum/deflection, mm (one for all ropes)
-  kEqualizerPressure,   // in/equalizer/<k>/pressure, MPa
-  kWinderSpeed,         // in/winder/speed, m/s, + while the monitored side descends
-  kWinderPosition,      // in/winder/position, m below the top stop
-  kWinderPayload,       // in/winder/payload, kg
-  kCatenaryTransverse,  // in/catenary/<k>/transverse, mm
+  kSheaveDeflection,    // head sheave k's groove, axial, mm
+  kDrumDeflection,      // the drum's grooves, axial, mm (one for all ropes)
+  kEqualizerPressure,   // equilibrator cylinder k's oil pressure, MPa
+  kWinderSpeed,         // rope speed, m/s, + while the monitored side's conveyance descends
+  kWinderPosition,      // conveyance depth below its top stop, m
+  kWinderPayload,       // payload mass in the conveyance, kg
+  kCatenaryTransverse,  // catenary k's measured midspan transverse displacement, mm
 };
 inline constexpr size_t kChannelKindCount = 7;
 
@@ -38,9 +39,6 @@ std::string channel_name(ChannelId channel);
 
 // The unit values of this kind are stored in: "mm", "MPa", "m/s", "m", "kg".
 const char* unit_of(ChannelKind kind);
-
-// Default topic relative to the prefix, e.g. `in/sheave/4/deflection` (interface.md).
-std::string default_topic(ChannelId channel);
 
 // Position of a kind in per-kind tables.
 inline size_t kind_slot(ChannelKind kind) { return static_cast<size_t>(kind); }

@@ -1,4 +1,5 @@
-// All channels of one hoist: topic routing, per-channel buffers, counters and health.
+// All channels of one hoist: per-channel buffers, unit conversion, counters and health. It
+// knows channels by slot, not topics: the wire format routes a topic to its slot.
 #pragma once
 
 #include <optional>
@@ -8,27 +9,35 @@
 #include "catenary/ingest/channel_buffer.h"
 #include "catenary/ingest/health.h"
 #include "catenary/ingest/rejection.h"
-#include "catenary/ingest/topic_map.h"
+#include "catenary/ingest/channel.h"
 
 namespace catenary::ingest {
 
+// A channel and how its raw numbers become values in the channel's unit:
+//   value = raw * scale + offset.
+struct ChannelConversion {
+  ChannelId channel;
+  double scale = 1;
+  double offset = 0;
+};
+
 class Ingestor {
  public:
-  Ingestor(TopicMap topics, BufferOptions options);
+  // One buffer per channel; slot i is channels[i].
+  Ingestor(std::vector<ChannelConversion> channels, BufferOptions options);
 
-  // The route of a topic, nullptr when unknown; an unknown topic is counted (a message
-  // refused as kUnknownTopic), not an error. Call once per message.
-  const Route* route(std::string_view topic);
+  // Converts a block in raw units and stores it in the slot's channel. Totals and the
+  // channel's counters are updated.
+  PushOutcome push(size_t slot, const SampleBlock& raw, std::optional<double> reference_time_s);
 
-  // Converts a block in raw units (value = raw * scale + offset) and stores it in the
-  // route's channel. Totals and the channel's counters are updated.
-  PushOutcome push(const Route& route, const SampleBlock& raw, std::optional<double> reference_time_s);
+  // Counts a refusal found before push (decoder) for the slot's channel and the total.
+  void count_rejection(size_t slot, Rejection reason);
+  void count_unknown_fields(size_t slot);
+  // Counts a message on a topic no channel listens on (refused as kUnknownTopic).
+  void count_unrouted();
 
-  // Counts a refusal found before push (decoder) for the route's channel and the total.
-  void count_rejection(const Route& route, Rejection reason);
-  void count_unknown_fields(const Route& route);
-
-  const TopicMap& topics() const { return topics_; }
+  size_t size() const { return channels_.size(); }
+  const ChannelConversion& channel(size_t slot) const { return channels_[slot]; }
   const ChannelBuffer& buffer(size_t slot) const { return buffers_[slot]; }
   const ChannelBuffer* buffer(ChannelId channel) const;
   // Totals: the sum over all channels plus the messages on unknown topics.
@@ -38,7 +47,7 @@ class Ingestor {
   std::vector<ChannelHealth> health(const HealthOptions& options, double t_s) const;
 
  private:
-  TopicMap topics_;
+  std::vector<ChannelConversion> channels_;
   std::vector<ChannelBuffer> buffers_;
   IngestCounters unrouted_;  // messages on unknown topics
   SampleBlock scratch_;  // reused for unit conversion

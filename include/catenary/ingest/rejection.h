@@ -8,7 +8,7 @@
 namespace catenary::ingest {
 
 // Every reason an input can be refused. The first group is found by the payload decoder
-// (catenary_ingest_json), the second by the topic map, the third by a channel buffer.
+// (catenary::wire), the second by the topic map (catenary::wire), the third by a channel buffer.
 enum class Rejection {
   // payload shape (decoder)
   kPayloadTooLarge,    // more bytes than the cap, refused before parsing

@@ -1,7 +1,9 @@
-// The monitoring pipeline: sensor messages in, estimates, predictions and alarms out. It has
-// no threads, sockets, files or clock of its own: the caller passes each message with the
-// time it was received (the wall clock live, the log's `t` in replay) and collects what is
-// to be published, so live service and replay run exactly the same code.
+// The monitoring pipeline: sensor messages in, estimates, predictions and alarms out. A thin
+// orchestrator over the rooms that do the work (the wire format routes and encodes, the
+// estimator set estimates, the alarm evaluator and engine decide, the prediction scheduler
+// runs the model). It has no threads, sockets, files or clock of its own: the caller passes
+// each message with the time it was received (the wall clock live, the log's `t` in replay)
+// and collects what is to be published, so live service and replay run exactly the same code.
 #pragma once
 
 #include <cstdint>
@@ -11,27 +13,17 @@
 #include <vector>
 
 #include "catenary/alarm/alarm_engine.h"
-#include "catenary/estimate/amplitude_spectrum.h"
-#include "catenary/estimate/end_stop_detector.h"
-#include "catenary/estimate/harmonic_estimator.h"
-#include "catenary/estimate/load_state.h"
-#include "catenary/estimate/modal_state.h"
-#include "catenary/estimate/rotation_tracker.h"
-#include "catenary/estimate/tension_estimator.h"
+#include "catenary/config/monitor_config.h"
 #include "catenary/ingest/ingestor.h"
-#include "catenary/service/daemon_config.h"
+#include "catenary/service/alarm_evaluator.h"
+#include "catenary/service/estimator_set.h"
+#include "catenary/service/prediction_scheduler.h"
 #include "catenary/service/predictor.h"
+#include "catenary/wire/message.h"
+#include "catenary/wire/topic_map.h"
+#include "catenary/wire/topics.h"
 
 namespace catenary::service {
-
-// One message to publish; topics are full (prefix included).
-struct OutMessage {
-  std::string topic;
-  std::string payload;
-  bool retain = false;
-  // Set on event/alarm transitions: they go through the durable outbox.
-  std::optional<std::uint64_t> event_id;
-};
 
 struct MonitorCounters {
   std::uint64_t messages = 0;          // sensor and command messages handled
@@ -45,8 +37,9 @@ struct MonitorCounters {
 
 class Monitor {
  public:
-  // The config must be valid (load_daemon_config); the predictor outlives the monitor.
-  Monitor(const DaemonConfig& config, Predictor& predictor);
+  // The config must be valid (config::load_daemon_config); config and predictor outlive
+  // the monitor.
+  Monitor(const config::MonitorConfig& config, Predictor& predictor);
 
   // Alarm states and event ids saved by an earlier run; returns notes for the log.
   std::vector<std::string> restore_alarms(const alarm::EngineSnapshot& snapshot);
@@ -58,79 +51,49 @@ class Monitor {
   // One message received at now_s (epoch s). Sensor data is decoded, checked and fed to the
   // estimators; commands (cmd/alarm/ack, cmd/alarm/shelve, cmd/alarm/unshelve) act on alarms.
   void on_message(std::string_view topic, std::string_view payload, double now_s,
-                  std::vector<OutMessage>& out);
+                  std::vector<wire::OutMessage>& out);
 
   // Periodic work: every publish interval of now_s it estimates, evaluates health and alarms,
   // submits predictions and applies finished ones. Call it at least that often.
-  void tick(double now_s, std::vector<OutMessage>& out);
+  void tick(double now_s, std::vector<wire::OutMessage>& out);
 
   // Takes a finished prediction, if any, without waiting for the next interval.
-  void poll_predictions(double now_s, std::vector<OutMessage>& out);
+  void poll_predictions(double now_s, std::vector<wire::OutMessage>& out);
 
   // The retained state of every alarm (start-up, after a reconnect without session).
-  std::vector<OutMessage> alarm_states() const;
+  std::vector<wire::OutMessage> alarm_states() const;
   alarm::EngineSnapshot alarm_snapshot() const { return engine_.snapshot(); }
   // True once when alarms changed since the last call: the caller saves the snapshot.
   bool take_alarms_changed();
 
   const MonitorCounters& counters() const { return counters_; }
   ingest::IngestCounters ingest_counters() const { return ingestor_.counters(); }
-  const std::string& prefix() const { return config_.topic_prefix; }
+  const wire::Topics& topics() const { return topics_; }
 
  private:
-  void feed_estimators(const ingest::Route& route, size_t new_samples);
   void on_command(std::string_view name, std::string_view payload, double now_s,
-                  std::vector<OutMessage>& out);
-  void estimate_and_publish(double now_s, std::vector<OutMessage>& out);
-  std::optional<double> rotation_from_deflection();
-  void evaluate_alarms(double now_s, std::vector<OutMessage>& out);
-  void schedule_prediction(double now_s);
-  void take_prediction(double now_s, std::vector<OutMessage>& out);
-  void apply_prediction(const PredictionResult& result, double now_s, std::vector<OutMessage>& out);
-  void emit(const std::vector<alarm::AlarmTransition>& transitions, std::vector<OutMessage>& out);
-  void update_alarm(const alarm::AlarmId& id, double value, double now_s,
-                    std::vector<OutMessage>& out, const std::string& detail = {});
-  void publish(const std::string& suffix, const nlohmann::json& payload, bool retain,
-               std::vector<OutMessage>& out) const;
-  std::string topic(const std::string& suffix) const { return config_.topic_prefix + "/" + suffix; }
-
-  const DaemonConfig& config_;
-  Predictor& predictor_;
-  ingest::Ingestor ingestor_;
-  estimate::RotationTracker rotation_;
-  std::vector<estimate::HarmonicEstimator> sheave_harmonics_;  // index k-1
-  estimate::HarmonicEstimator drum_harmonics_;
-  estimate::TensionEstimator tension_;
-  estimate::EndStopDetector end_stop_;
-  alarm::AlarmEngine engine_;
-  estimate::SpectrumAnalyzer spectrum_;
-
-  // Latest estimates (refreshed every tick).
-  estimate::RotationState rotation_state_;
-  std::vector<estimate::HarmonicEstimate> sheave_estimates_;
-  estimate::HarmonicEstimate drum_estimate_;
-  estimate::TensionEstimate tension_estimate_;
-  estimate::EqualisationEstimate equalisation_;
-  estimate::LoadStateEstimate load_;
-  estimate::ModalState modal_;
-  std::vector<ingest::ChannelHealth> health_;
-  bool pressures_ok_ = false;                      // every cylinder's sensor healthy
-  std::optional<double> spectrum_rotation_hz_;     // when the rotation came from a spectrum
-  std::optional<double> payload_kg_;               // last payload message
-  std::vector<double> measured_transverse_mm_;     // max |y| over the harmonic window, per k
-  std::vector<std::optional<double>> transverse_last_t_s_;
-
-  // Prediction bookkeeping.
-  std::optional<PredictionResult> prediction_;
-  std::optional<PredictionRequest> last_request_;
-  std::optional<double> last_submit_s_;
-  std::uint64_t next_sequence_ = 1;
+                  std::vector<wire::OutMessage>& out);
+  void publish_estimates(const Estimates& estimates, double now_s, std::vector<wire::OutMessage>& out);
+  void take_prediction(double now_s, std::vector<wire::OutMessage>& out);
+  void apply_prediction(const PredictionResult& result, double now_s, std::vector<wire::OutMessage>& out);
+  void emit(const std::vector<alarm::AlarmTransition>& transitions, std::vector<wire::OutMessage>& out);
+  void publish(wire::Kind kind, std::string path, const nlohmann::json& payload,
+               std::vector<wire::OutMessage>& out) const;
 
   // The clock: the caller's, plus in event-clock mode the lead of the newest sample over it.
   double clock(double now_s) const { return now_s + lead_s_; }
-  void observe_event_time(const ingest::Route& route, double now_s);
-  double lead_s_ = 0;
+  void observe_event_time(const wire::Route& route, double now_s);
 
+  const config::MonitorConfig& config_;
+  wire::Topics topics_;
+  wire::TopicMap topic_map_;
+  ingest::Ingestor ingestor_;
+  EstimatorSet estimators_;
+  alarm::AlarmEngine engine_;
+  AlarmEvaluator evaluator_;         // updates engine_
+  PredictionScheduler scheduler_;
+
+  double lead_s_ = 0;
   std::optional<double> start_s_;
   std::optional<double> last_tick_s_;
   bool alarms_changed_ = false;

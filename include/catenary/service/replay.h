@@ -4,10 +4,12 @@
 #pragma once
 
 #include <iosfwd>
+#include <span>
 #include <string>
 #include <vector>
 
-#include "catenary/service/daemon_config.h"
+#include "catenary/config/monitor_config.h"
+#include "catenary/service/output.h"
 
 namespace catenary::service {
 
@@ -21,12 +23,15 @@ struct ReplaySummary {
 };
 
 // Replays `log` and writes every message the service would publish to `out` as one JSON
-// line {"t", "topic", "payload", "retain"} (t: the clock when it was produced).
-ReplaySummary replay_log(const DaemonConfig& config, std::istream& log, std::ostream& out);
+// line {"t", "topic", "payload", "retain"} (t: the clock when it was produced). `outputs`
+// are driven as the daemon drives them (service/output.h): their answers are written too,
+// their commands go through the pipeline's command path.
+ReplaySummary replay_log(const config::MonitorConfig& config, std::istream& log, std::ostream& out,
+                         std::span<Output* const> outputs = {});
 
 // The `catenaryd --replay LOG [--out FILE]` command: out_file empty writes to stdout. A
 // summary goes to stderr. Returns the exit code (0 ok, 1 the files could not be used).
-int run_replay(const DaemonConfig& config, const std::string& log_file,
-               const std::string& out_file, std::string* error);
+int run_replay(const config::MonitorConfig& config, const std::string& log_file,
+               const std::string& out_file, std::string* error, std::span<Output* const> outputs = {});
 
 }  // namespace catenary::service

@@ -1,0 +1,58 @@
+// The JSON of the live estimates and the predictions (docs/interface.md "Estimates" and
+// "Predictions"). Pure encoding: the values are the estimators' and the model's, in the
+// units their field names carry; non-finite numbers are written as null.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "catenary/estimate/end_stop_detector.h"
+#include "catenary/estimate/harmonic_estimator.h"
+#include "catenary/estimate/load_state.h"
+#include "catenary/estimate/modal_state.h"
+#include "catenary/estimate/rotation_tracker.h"
+#include "catenary/estimate/tension_estimator.h"
+#include "catenary/ingest/health.h"
+#include "catenary/ingest/rejection.h"
+
+namespace catenary::wire {
+
+// estimate/rotation: t, valid, reason, source, speed_m_per_s, accel_m_per_s2, rotation_hz,
+// state (the operating state the alarms use: "stopped", "accelerating", ...).
+nlohmann::json rotation_json(const estimate::RotationState& r, bool valid, const char* operating_state);
+
+// estimate/groove/sheave-<k> and /drum: t, valid, reason, source, deflection_amplitude_mm,
+// rotation_hz, turns, residual_rms_mm, samples, harmonics [{n, amplitude_mm, phase_deg}],
+// limit_mm (the hoist's groove deflection limit).
+nlohmann::json groove_json(const estimate::HarmonicEstimate& e, double t_s, double limit_mm);
+
+// estimate/tension: t, valid, reason, mean_tension_n, band_covered_s, ropes [{rope,
+// tension_n, imbalance, imbalance_min, imbalance_max}], load ("empty", "full" or null),
+// load_source, equalizer_valid, equalizer_reason, cylinders [{cylinder, decidable,
+// stopped_equalising, elasticity, correlation}].
+nlohmann::json tension_json(const estimate::TensionEstimate& tension, const estimate::LoadStateEstimate& load,
+                            const estimate::EqualisationEstimate& equalisation);
+
+// estimate/modal/catenary-<k>: t, valid, tension_n, rotation_source, speed_m_per_s,
+// rotation_hz, f_hz [f_1..], modes [{mode, f_hz, harmonic, excitation_hz, margin_pct,
+// sheave_amplitude_mm, drum_amplitude_mm}].
+nlohmann::json modal_json(const estimate::ModalState& modal, const estimate::CatenaryModalState& catenary,
+                          double t_s);
+
+// One sensor problem of estimate/health: {channel, problem}.
+struct HealthProblemLine {
+  std::string channel;
+  std::string problem;
+};
+
+// estimate/health: t, messages, accepted_messages, accepted_samples, rejected {reason:
+// count}, seq_gaps, time_gaps, problems [{channel, problem}], predictions_applied,
+// alarm_transitions.
+nlohmann::json health_json(const ingest::IngestCounters& counters, const std::vector<HealthProblemLine>& problems,
+                           double t_s, std::uint64_t predictions_applied, std::uint64_t alarm_transitions);
+
+}  // namespace catenary::wire

@@ -1,0 +1,87 @@
+#include "catenary/daemon/broker_options.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <sstream>
+
+#include "catenary/mqtt/password_file.h"
+
+#ifndef CATENARY_VERSION
+#define CATENARY_VERSION "unknown"
+#endif
+
+namespace catenary::daemon {
+
+mqtt::Options client_options(const config::BrokerConfig& b) {
+  mqtt::Options o;
+  o.host = b.host;
+  o.port = b.port;
+  o.client_id = b.client_id;
+  o.keepalive_s = b.keepalive_s;
+  o.username = b.username;
+  o.session_expiry_s = b.session_expiry_s;
+  o.backoff.min_s = b.reconnect_min_s;
+  o.backoff.max_s = b.reconnect_max_s;
+  o.max_payload_bytes = b.max_payload_bytes;
+  o.tls.enabled = b.tls.enabled;
+  o.tls.ca_file = b.tls.ca_file;
+  o.tls.ca_dir = b.tls.ca_dir;
+  o.tls.cert_file = b.tls.cert_file;
+  o.tls.key_file = b.tls.key_file;
+  o.tls.insecure_skip_verify = b.tls.insecure_skip_verify;
+  return o;
+}
+
+std::string offline_status_payload() {
+  return std::string(R"({"state":"offline","version":")") + CATENARY_VERSION + "\"}";
+}
+
+std::string online_status_payload(double since_s) {
+  return std::string(R"({"state":"online","version":")") + CATENARY_VERSION +
+         "\",\"since\":" + std::to_string(static_cast<long long>(std::floor(since_s))) + "}";
+}
+
+bool complete_client_options(mqtt::Options& o, const config::BrokerConfig& b, const std::string& status_topic,
+                             const std::vector<std::string>& subscriptions, double now_s, std::string* error) {
+  if (!b.password_file.empty()) {
+    auto p = mqtt::read_password_file(b.password_file, error);
+    if (!p) return false;
+    o.password = *p;
+  } else if (!o.username.empty() && std::getenv("CREDENTIALS_DIRECTORY")) {
+    std::string why;
+    if (auto path = mqtt::credential_path("mqtt-password", &why); path && std::filesystem::exists(*path)) {
+      auto p = mqtt::read_password_file(*path, error);
+      if (!p) return false;
+      o.password = *p;
+    }
+  }
+  o.will = mqtt::Will{status_topic, offline_status_payload(), 1, true, 0};
+  o.online_payload = online_status_payload(now_s);
+  o.subscriptions.clear();
+  for (const auto& f : subscriptions) o.subscriptions.push_back({f, 1});
+  return true;
+}
+
+bool check_client_options(const mqtt::Options& options, json::Problems& problems) {
+  std::string lines;
+  if (options.validate(&lines)) return true;
+  // "tls.ca_file: ..." -> /broker/tls/ca_file; "backoff.min_s" -> /broker/reconnect_min_s;
+  // "password" -> /broker/password_file; others keep their name.
+  std::istringstream in(lines);
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty()) continue;
+    const auto colon = line.find(": ");
+    std::string field = colon == std::string::npos ? std::string() : line.substr(0, colon);
+    const std::string what = colon == std::string::npos ? line : line.substr(colon + 2);
+    if (field == "backoff.min_s") field = "reconnect_min_s";
+    else if (field == "backoff.max_s") field = "reconnect_max_s";
+    else if (field == "password") field = "password_file";
+    for (auto& c : field)
+      if (c == '.') c = '/';
+    problems.add(field.empty() ? "/broker" : "/broker/" + field, what);
+  }
+  return false;
+}
+
+}  // namespace catenary::daemon

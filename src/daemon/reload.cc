@@ -1,0 +1,90 @@
+// SIGHUP: the same file read again. A bad file changes nothing; a good one gets a new
+// pipeline that carries the alarm states and event ids over, and a new client only when the
+// connection's settings changed (docs/daemon.md "Signals").
+#include <sstream>
+
+#include <spdlog/spdlog.h>
+
+#include "catenary/daemon/broker_options.h"
+#include "catenary/daemon/daemon.h"
+
+namespace catenary::daemon {
+
+namespace {
+
+// The settings whose change needs a new client (a new connection).
+bool same_connection(const mqtt::Options& a, const mqtt::Options& b) {
+  auto subs = [](const mqtt::Options& o) {
+    std::vector<std::pair<std::string, int>> v;
+    for (const auto& s : o.subscriptions) v.emplace_back(s.filter, s.qos);
+    return v;
+  };
+  const auto will = [](const mqtt::Options& o) {
+    return o.will ? o.will->topic + "\n" + o.will->payload : std::string();
+  };
+  return a.host == b.host && a.port == b.port && a.client_id == b.client_id &&
+         a.keepalive_s == b.keepalive_s && a.connect_timeout_s == b.connect_timeout_s &&
+         a.username == b.username && a.password == b.password && a.tls.enabled == b.tls.enabled &&
+         a.tls.ca_file == b.tls.ca_file && a.tls.ca_dir == b.tls.ca_dir &&
+         a.tls.cert_file == b.tls.cert_file && a.tls.key_file == b.tls.key_file &&
+         a.tls.insecure_skip_verify == b.tls.insecure_skip_verify &&
+         a.session_expiry_s == b.session_expiry_s && will(a) == will(b) &&
+         a.backoff.min_s == b.backoff.min_s && a.backoff.max_s == b.backoff.max_s &&
+         a.max_payload_bytes == b.max_payload_bytes && subs(a) == subs(b);
+}
+
+}  // namespace
+
+void Daemon::reload() {
+  ++counters_.reloads;
+  logger_->info("SIGHUP: reloading {}", config_->file);
+  std::string error;
+  auto refuse = [&](const std::string& why) {
+    ++counters_.reloads_refused;
+    logger_->error("reload refused, the running configuration stays in use:");
+    std::istringstream lines(why);
+    for (std::string line; std::getline(lines, line);) logger_->error("  {}", line);
+  };
+  auto fresh = config::load_daemon_config(config_->file, &error);
+  if (!fresh) return refuse(error);
+  auto next = std::make_unique<config::DaemonConfig>(std::move(*fresh));
+  auto monitor = std::make_unique<service::Monitor>(next->monitor, *predictor_);
+  mqtt::Options options = client_options(next->broker);
+  if (!complete_client_options(options, next->broker, monitor->topics().full(wire::kStatusPath),
+                               monitor->subscriptions(), 0, &error))
+    return refuse(error);
+  if (json::Problems p; !check_client_options(options, p)) return refuse(p.text());
+  if (next->state_dir != config_->state_dir)
+    logger_->warn("state_dir changed to {}: takes effect at the next start (still {})", next->state_dir,
+                  config_->state_dir);
+  for (const auto& note : monitor->restore_alarms(monitor_->alarm_snapshot()))
+    logger_->warn("alarm state: {}", note);
+  monitor->reserve_event_ids_through(outbox_->max_id());
+  const bool reconnect = !same_connection(options, client_options_) ||
+                         next->monitor.topic_prefix != config_->monitor.topic_prefix;
+  next->state_dir = config_->state_dir;
+
+  // The old monitor refers to the old configuration: drop it first.
+  if (reconnect) {
+    client_->stop();
+    std::lock_guard lock(delivery_mutex_);
+    in_flight_.clear();  // those events stay pending in the outbox: republished on connect
+  }
+  monitor_ = std::move(monitor);
+  config_ = std::move(next);
+  client_options_ = std::move(options);
+  logger_->set_level(spdlog::level::from_str(config_->log_level));
+  if (reconnect) {
+    logger_->info("broker settings changed: reconnecting to {}:{}", client_options_.host, client_options_.port);
+    client_.reset();
+    std::string why;
+    if (!make_client(&why)) logger_->error("the new MQTT client did not start: {}", why);
+  } else {
+    std::vector<wire::OutMessage> states = monitor_->alarm_states();
+    for (const auto& m : states) publish_plain(m);
+  }
+  save_state();
+  logger_->info("configuration reloaded from {}", config_->file);
+}
+
+}  // namespace catenary::daemon

@@ -1,0 +1,156 @@
+#include "catenary/service/estimator_set.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "catenary/estimate/groove_rotation.h"
+
+namespace catenary::service {
+
+namespace {
+
+using ingest::ChannelKind;
+
+// A speed older than this (clock time) no longer tells the operating state.
+constexpr double kRotationStaleS = 3.0;
+
+}  // namespace
+
+alarm::OperatingState operating_state(const estimate::RotationState& r, double now_s) {
+  if (!r.valid || now_s - r.t_s > kRotationStaleS) return alarm::OperatingState::kUnknown;
+  switch (r.state) {
+    case estimate::OperatingState::kStopped: return alarm::OperatingState::kStopped;
+    case estimate::OperatingState::kAccelerating: return alarm::OperatingState::kAccelerating;
+    case estimate::OperatingState::kSteady: return alarm::OperatingState::kSteady;
+    case estimate::OperatingState::kDecelerating: return alarm::OperatingState::kDecelerating;
+  }
+  return alarm::OperatingState::kUnknown;
+}
+
+EstimatorSet::EstimatorSet(const config::MonitorConfig& config)
+    : config_(config),
+      rotation_(config.estimation.rotation),
+      drum_harmonics_(config.estimation.harmonics),
+      tension_(config.estimation.tension),
+      end_stop_(static_cast<size_t>(config.hoist.rope_count()), config.estimation.end_stop) {
+  const size_t n = static_cast<size_t>(config.hoist.rope_count());
+  for (size_t k = 0; k < n; ++k) sheave_harmonics_.emplace_back(config.estimation.harmonics);
+  estimates_.sheaves.resize(n);
+  estimates_.measured_transverse_mm.assign(n, 0.0);
+  estimates_.transverse_last_t_s.assign(n, std::nullopt);
+}
+
+void EstimatorSet::push_run(ingest::ChannelId channel, double t0, double dt, const std::vector<double>& run) {
+  const int k = channel.index;
+  switch (channel.kind) {
+    case ChannelKind::kWinderSpeed: rotation_.push_speed(t0, dt, run); break;
+    case ChannelKind::kWinderPosition: rotation_.push_position(t0, dt, run); break;
+    case ChannelKind::kSheaveDeflection: sheave_harmonics_[static_cast<size_t>(k - 1)].push(t0, dt, run); break;
+    case ChannelKind::kDrumDeflection: drum_harmonics_.push(t0, dt, run); break;
+    case ChannelKind::kEqualizerPressure: tension_.push_pressure(static_cast<size_t>(k - 1), t0, dt, run); break;
+    case ChannelKind::kWinderPayload: estimates_.payload_kg = run.back(); break;
+    case ChannelKind::kCatenaryTransverse: {
+      const size_t i = static_cast<size_t>(k - 1);
+      double& max_mm = estimates_.measured_transverse_mm[i];
+      for (double y : run) max_mm = std::max(max_mm, std::abs(y));
+      estimates_.transverse_last_t_s[i] = t0 + dt * double(run.size() - 1);
+      break;
+    }
+  }
+}
+
+void EstimatorSet::feed(ingest::ChannelId channel, const ingest::ChannelBuffer& buffer, size_t new_samples,
+                        const ingest::KindHealthOptions& range) {
+  const auto& samples = buffer.samples();
+  new_samples = std::min(new_samples, samples.size());
+  const size_t first = samples.size() - new_samples;
+  std::vector<double> run;
+  double run_t0 = 0, run_dt = 0;
+  auto flush = [&] {
+    if (run.empty()) return;
+    push_run(channel, run_t0, run_dt, run);
+    run.clear();
+  };
+  for (size_t i = first; i < samples.size(); ++i) {
+    const ingest::Sample& s = samples[i];
+    if (!s.value || *s.value < range.min_value || *s.value > range.max_value) {
+      flush();
+      continue;
+    }
+    if (run.empty()) {
+      run_t0 = s.t_s;
+      run_dt = (i + 1 < samples.size()) ? samples[i + 1].t_s - s.t_s : run_dt;
+    } else if (run.size() == 1) {
+      run_dt = s.t_s - run_t0;
+    }
+    run.push_back(*s.value);
+  }
+  flush();
+}
+
+const Estimates& EstimatorSet::refresh(double now_s, const ingest::Ingestor& ingestor) {
+  Estimates& e = estimates_;
+  const model::HoistParameters& hoist = config_.hoist.parameters;
+  const int n = config_.hoist.rope_count();
+  e.t_s = now_s;
+  e.rotation = rotation_.state();
+  e.operating_state = operating_state(e.rotation, now_s);
+
+  for (int k = 1; k <= n; ++k)
+    e.sheaves[static_cast<size_t>(k - 1)] = sheave_harmonics_[static_cast<size_t>(k - 1)].estimate(rotation_);
+  e.drum = drum_harmonics_.estimate(rotation_);
+  // Without a usable speed (or position) stream the rotation frequency comes from the
+  // deflection spectrum itself (constant speed assumed over the window), and the estimates
+  // say so (source "spectrum").
+  e.spectrum_rotation_hz.reset();
+  if (e.operating_state == alarm::OperatingState::kUnknown) {
+    // The search goes to 1.5 times the standard trip's rotation frequency.
+    const double max_hz =
+        1.5 * config_.hoist.standard_trip.cruise_speed_m_per_s / (2 * std::numbers::pi * hoist.wheel_radius_m);
+    if (auto f = estimate::rotation_from_grooves(sheave_harmonics_, max_hz, spectrum_)) {
+      e.spectrum_rotation_hz = f;
+      for (int k = 1; k <= n; ++k)
+        e.sheaves[static_cast<size_t>(k - 1)] = sheave_harmonics_[static_cast<size_t>(k - 1)].estimate_at_rotation_hz(*f);
+      e.drum = drum_harmonics_.estimate_at_rotation_hz(*f);
+    }
+  }
+
+  e.health = ingestor.health(config_.health, now_s);
+  e.pressures_ok = true;
+  for (const auto& h : e.health)
+    if (h.channel.kind == ChannelKind::kEqualizerPressure && !h.valid) e.pressures_ok = false;
+  e.tension = tension_.estimate();
+  if (!e.pressures_ok) {
+    // A faulty pressure sensor must not look like a cylinder that stopped equalising: the
+    // end-stop window starts afresh once every cylinder reads healthy again.
+    e.tension.valid = false;
+    e.tension.reason = "a pressure sensor is faulty (see estimate/health)";
+    end_stop_ = estimate::EndStopDetector(static_cast<size_t>(n), config_.estimation.end_stop);
+  } else if (e.tension.valid) {
+    if (auto p = tension_.latest_pressures_mpa()) end_stop_.push(e.tension.t_s, *p);
+  }
+  e.equalisation = end_stop_.evaluate();
+  if (e.payload_kg) {
+    e.load = estimate::load_from_payload(hoist, *e.payload_kg);
+  } else if (e.tension.valid && e.rotation.valid) {
+    estimate::LoadStateEstimate l = estimate::load_from_tension(hoist, e.tension.total_tension_n, e.rotation.state);
+    if (l.valid || !e.load.valid) e.load = l;  // keep the last decision while it cannot decide
+  }
+
+  if (e.tension.valid && e.spectrum_rotation_hz) {
+    const double speed = 2 * std::numbers::pi * hoist.wheel_radius_m * *e.spectrum_rotation_hz;  // |c|
+    e.modal = estimate::modal_state(hoist, e.tension, speed, *e.spectrum_rotation_hz,
+                                    estimate::RotationSource::kSpectrum, e.sheaves, &e.drum);
+  } else if (e.tension.valid && e.rotation.valid) {
+    e.modal = estimate::modal_state(hoist, e.tension, e.rotation.speed_m_per_s, e.rotation.rotation_hz,
+                                    e.rotation.source, e.sheaves, &e.drum);
+  } else {
+    e.modal = {};
+    e.modal.reason = !e.tension.valid ? "no valid tension: " + e.tension.reason
+                                      : "no valid rotation: " + e.rotation.reason;
+  }
+  return e;
+}
+
+}  // namespace catenary::service

@@ -1,0 +1,64 @@
+#include "catenary/wire/alarm_payloads.h"
+
+#include "catenary/json/text.h"
+#include "catenary/wire/topics.h"
+
+namespace catenary::wire {
+
+using Json = nlohmann::json;
+using alarm::IsaState;
+using json::dump_payload;
+using json::number_or_null;
+using json::string_or_null;
+
+Json state_json(const alarm::AlarmState& s) {
+  Json j = Json::object();
+  j["type"] = alarm::type_name(s.id.type);
+  j["subject"] = s.id.subject;
+  j["active"] = s.active;
+  j["acked"] = s.acked;
+  j["severity"] = alarm::severity_name(s.severity);
+  j["value"] = number_or_null(s.value);
+  j["limit"] = number_or_null(s.limit);
+  j["unit"] = s.unit;
+  j["since"] = number_or_null(s.since_s);
+  j["message"] = s.message;
+  j["state"] = alarm::isa_state_name(s.isa);
+  j["shelved"] = s.shelved;
+  j["shelved_until"] = number_or_null(s.shelved_until_s);
+  j["shelved_by"] = string_or_null(s.shelved_by);
+  j["suppressed"] = s.suppressed;
+  j["suppressed_reason"] = string_or_null(s.suppressed_reason);
+  j["acked_by"] = string_or_null(s.acked_by);
+  j["updated"] = number_or_null(s.updated_s);
+  j["event_id"] = s.last_event_id;
+  j["changed"] = number_or_null(s.last_change_s);
+  return j;
+}
+
+std::string state_payload(const alarm::AlarmState& s) { return dump_payload(state_json(s)); }
+
+Json transition_json(const alarm::AlarmTransition& t) {
+  Json j = Json::object();
+  j["id"] = t.event_id;
+  j["type"] = alarm::type_name(t.id.type);
+  j["subject"] = t.id.subject;
+  j["topic"] = alarm_state_path(t.id);
+  j["from"] = alarm::isa_state_name(t.from);
+  j["to"] = alarm::isa_state_name(t.to);
+  j["cause"] = alarm::cause_name(t.cause);
+  j["by"] = string_or_null(t.who);
+  j["active"] = t.to == IsaState::kUnackActive || t.to == IsaState::kAckActive;
+  j["severity"] = alarm::severity_name(t.severity);
+  j["from_severity"] = alarm::severity_name(t.from_severity);
+  j["value"] = number_or_null(t.value);
+  j["limit"] = number_or_null(t.limit);
+  j["unit"] = t.unit;
+  j["t"] = number_or_null(t.t_s);
+  j["message"] = t.message;
+  return j;
+}
+
+std::string transition_payload(const alarm::AlarmTransition& t) { return dump_payload(transition_json(t)); }
+
+}  // namespace catenary::wire

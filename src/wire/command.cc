@@ -1,0 +1,61 @@
+#include "catenary/wire/command.h"
+
+#include <cmath>
+
+#include "catenary/json/text.h"
+
+namespace catenary::wire {
+
+using nlohmann::json;
+
+ParsedCommand parse_command(std::string_view name, std::string_view payload) {
+  ParsedCommand out;
+  auto refuse = [&](std::string why) {
+    out.refusal = std::move(why);
+    return out;
+  };
+  CommandVerb verb;
+  if (name == "alarm/ack") verb = CommandVerb::kAck;
+  else if (name == "alarm/shelve") verb = CommandVerb::kShelve;
+  else if (name == "alarm/unshelve") verb = CommandVerb::kUnshelve;
+  else return refuse("unknown command (known: alarm/ack, alarm/shelve, alarm/unshelve)");
+  if (payload.size() > kMaxCommandBytes) return refuse("payload larger than 4096 bytes");
+  const json doc = json::parse(payload, nullptr, false);
+  if (doc.is_discarded() || !doc.is_object()) return refuse("payload is not a JSON object");
+  const auto alarm_it = doc.find("alarm");
+  if (alarm_it == doc.end() || !alarm_it->is_string())
+    return refuse("\"alarm\" must name the alarm as \"<type>/<subject>\"");
+  std::string error;
+  const auto id = alarm::parse_id(alarm_it->get<std::string>(), &error);
+  if (!id) return refuse(error);
+  out.alarm = id->text();
+  AlarmCommand c;
+  c.verb = verb;
+  c.alarm = *id;
+  if (const auto by = doc.find("by"); by != doc.end()) {
+    if (!by->is_string() || by->get<std::string>().size() > kMaxOperatorNameBytes)
+      return refuse("\"by\" must be a short string");
+    c.by = by->get<std::string>();
+  }
+  if (verb == CommandVerb::kShelve) {
+    const auto d = doc.find("duration_s");
+    if (d == doc.end() || !d->is_number() || !std::isfinite(d->get<double>()) || d->get<double>() <= 0)
+      return refuse("\"duration_s\" must be a number of seconds > 0");
+    c.duration_s = d->get<double>();
+  }
+  out.command = std::move(c);
+  return out;
+}
+
+json command_accepted_json(std::string_view name, double t_s, const AlarmCommand& command) {
+  return {{"command", std::string(name)}, {"t", catenary::json::number_or_null(t_s)}, {"ok", true},
+          {"alarm", command.alarm.text()}, {"by", command.by}};
+}
+
+json command_refused_json(std::string_view name, double t_s, const std::string& alarm, const std::string& reason) {
+  json j = {{"command", std::string(name)}, {"t", catenary::json::number_or_null(t_s)}, {"ok", false}, {"reason", reason}};
+  if (!alarm.empty()) j["alarm"] = alarm;
+  return j;
+}
+
+}  // namespace catenary::wire

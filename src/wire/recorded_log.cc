@@ -1,0 +1,158 @@
+#include "catenary/wire/recorded_log.h"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <fmt/format.h>
+
+#include "catenary/json/reader.h"
+#include "text_scan.h"
+
+namespace catenary::wire {
+
+
+namespace {
+
+using nlohmann::json;
+
+constexpr char kBase64[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+
+std::string base64_encode(std::string_view bytes) {
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  for (size_t i = 0; i < bytes.size(); i += 3) {
+    const size_t n = std::min<size_t>(3, bytes.size() - i);
+    uint32_t word = 0;
+    for (size_t k = 0; k < 3; ++k)
+      word = (word << 8) | (k < n ? static_cast<unsigned char>(bytes[i + k]) : 0u);
+    for (size_t k = 0; k < 4; ++k)
+      out += k <= n ? kBase64[(word >> (18 - 6 * k)) & 0x3F] : '=';
+  }
+  return out;
+}
+
+std::optional<std::string> base64_decode(std::string_view text) {
+  if (text.size() % 4 != 0) return std::nullopt;
+  std::string out;
+  for (size_t i = 0; i < text.size(); i += 4) {
+    uint32_t word = 0;
+    size_t pad = 0;
+    for (size_t k = 0; k < 4; ++k) {
+      const char c = text[i + k];
+      uint32_t value = 0;
+      if (c == '=' && i + 4 == text.size() && k >= 2) {
+        ++pad;
+      } else {
+        if (pad > 0) return std::nullopt;
+        const char* at = std::char_traits<char>::find(kBase64, 64, c);
+        if (!at) return std::nullopt;
+        value = static_cast<uint32_t>(at - kBase64);
+      }
+      word = (word << 6) | value;
+    }
+    for (size_t k = 0; k < 3 - pad; ++k) out += static_cast<char>((word >> (16 - 8 * k)) & 0xFF);
+  }
+  return out;
+}
+
+std::string quoted(const std::string& s) {
+  return json(s).dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+}  // namespace
+
+std::optional<std::string> format_log_line(const LogRecord& r) {
+  if (!std::isfinite(r.receive_time_s) || r.topic.empty()) return std::nullopt;
+  std::string line = "{\"t\": " + fmt::format("{:.6f}", r.receive_time_s) + ", \"topic\": " + quoted(r.topic);
+  if (detail::valid_utf8(r.payload)) line += ", \"payload\": " + quoted(r.payload);
+  else line += ", \"payload_base64\": \"" + base64_encode(r.payload) + "\"";
+  if (r.retain) line += std::string(", \"retain\": ") + (*r.retain ? "true" : "false");
+  line += "}";
+  return line;
+}
+
+bool write_log_record(std::ostream& out, const LogRecord& record) {
+  const auto line = format_log_line(record);
+  if (!line) return false;
+  out << *line << '\n';
+  return static_cast<bool>(out);
+}
+
+LogReader::LogReader(std::istream& in, size_t max_line_bytes) : in_(in), max_line_bytes_(max_line_bytes) {}
+
+LogLine LogReader::next() {
+  std::streambuf* buf = in_.rdbuf();
+  while (true) {
+    LogLine out;
+    if (!buf || std::char_traits<char>::eq_int_type(buf->sgetc(), std::char_traits<char>::eof())) {
+      out.kind = LogLine::Kind::kEnd;
+      out.line_number = line_number_;
+      return out;
+    }
+    // One line, bounded: bytes beyond max_line_bytes are read and dropped.
+    line_.clear();
+    bool overlong = false, newline = false;
+    for (auto c = buf->sbumpc(); !std::char_traits<char>::eq_int_type(c, std::char_traits<char>::eof());
+         c = buf->sbumpc()) {
+      if (c == '\n') {
+        newline = true;
+        break;
+      }
+      if (line_.size() < max_line_bytes_) line_ += std::char_traits<char>::to_char_type(c);
+      else overlong = true;
+    }
+    ++line_number_;
+    out.line_number = line_number_;
+    if (!line_.empty() && line_.back() == '\r') line_.pop_back();
+    if (line_.find_first_not_of(" \t") == std::string::npos && !overlong) continue;
+
+    const std::string where = "line " + std::to_string(line_number_) + ": ";
+    auto bad = [&](const std::string& why) {
+      out.kind = newline ? LogLine::Kind::kBadLine : LogLine::Kind::kTornLastLine;
+      out.error = where + (newline ? "" : "torn last line (no newline): ") + why;
+      return out;
+    };
+    if (overlong) {
+      out.kind = LogLine::Kind::kBadLine;
+      out.error = where + "longer than " + std::to_string(max_line_bytes_) + " bytes";
+      return out;
+    }
+    switch (detail::prescan_json(line_, 4)) {
+      case detail::ScanResult::kInvalidUtf8: return bad("not valid UTF-8");
+      case detail::ScanResult::kTooDeep: return bad("nested too deep for a log record");
+      default: break;
+    }
+    const json j = json::parse(line_, nullptr, false);
+    if (j.is_discarded()) return bad("not valid JSON");
+    catenary::json::Problems problems;
+    catenary::json::ObjectReader reader(j, "", problems);
+    const auto t = reader.number("t", catenary::json::Range::any());
+    const auto topic = reader.string("topic");
+    const bool has_text = reader.has("payload"), has_b64 = reader.has("payload_base64");
+    const auto text = reader.string("payload", false);
+    const auto b64 = reader.string("payload_base64", false);
+    const auto retain = reader.boolean("retain", false);
+    if (reader.valid() && has_text == has_b64)
+      problems.add("/payload", has_text ? "both \"payload\" and \"payload_base64\"" : "missing (required)");
+    if (topic && topic->empty()) problems.add("/topic", "empty");
+    std::optional<std::string> payload = text;
+    if (b64) {
+      payload = base64_decode(*b64);
+      if (!payload) problems.add("/payload_base64", "not valid base64");
+    }
+    if (!problems.empty()) {
+      std::string why;
+      for (const std::string& p : problems.list()) why += (why.empty() ? "" : "; ") + p;
+      return bad(why);
+    }
+    out.kind = LogLine::Kind::kRecord;
+    out.record.receive_time_s = *t;
+    out.record.topic = *topic;
+    out.record.payload = std::move(*payload);
+    out.record.retain = retain;
+    return out;
+  }
+}
+
+}  // namespace catenary::wire

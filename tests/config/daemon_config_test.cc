@@ -1,0 +1,115 @@
+#include "catenary/config/daemon_config.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+namespace catenary::config {
+namespace {
+
+const std::string kSource = CATENARY_SOURCE_DIR;
+
+std::string write_temp(const std::string& name, const std::string& text) {
+  const std::string path = std::string(CATENARY_BINARY_DIR) + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(DaemonConfig, BundledConfigurationDescribesThePapersHoist) {
+  std::string error;
+  const auto c = load_daemon_config(kSource + "/config/catenaryd.json", &error);
+  ASSERT_TRUE(c) << error;
+  EXPECT_EQ(c->monitor.topic_prefix, "catenary/yaoqiao/main");
+  EXPECT_EQ(c->monitor.hoist.rope_count(), 4);
+  ASSERT_EQ(c->monitor.estimation.tension.cylinders.size(), 4u);
+  for (const auto& cyl : c->monitor.estimation.tension.cylinders) EXPECT_DOUBLE_EQ(cyl.effective_area_m2, 0.0201);
+  EXPECT_EQ(c->broker.client_id, "catenaryd-yaoqiao-main");
+  // Alarms of a 4-rope hoist: 3 collision pairs; amplitude, resonance, deflection,
+  // imbalance, equalizer per rope; the drum; the model; 16 sensor channels.
+  EXPECT_EQ(c->monitor.rules.size(), 3u + 4u * 5u + 1u + 1u + 16u);
+  // The deflection limit comes from the hoist file (2 mm).
+  for (const auto& r : c->monitor.rules) {
+    if (r.id.text() == "deflection/sheave-4") {
+      ASSERT_TRUE(r.alarm);
+      EXPECT_DOUBLE_EQ(*r.alarm, 2.0);
+    }
+  }
+  EXPECT_TRUE(std::filesystem::path(c->hoist_file).is_absolute() || c->hoist_file.find("hoists/yaoqiao.json") != std::string::npos);
+}
+
+TEST(DaemonConfig, EveryProblemIsNamedByItsKeyPath) {
+  const std::string file = write_temp("bad_catenaryd.json", R"({
+    "hoist_file": ")" + kSource + R"(/config/hoists/yaoqiao.json",
+    "broker": {"host": "127.0.0.1", "port": 0, "tls": {"cert_file": "c.pem"}},
+    "cylinders": {"effective_area_m2": -1},
+    "alarms": {"collision": {"warnin": 60}, "resonance": {"meaningful_in": ["cruising"]}},
+    "channels": [{"channel": "sheave-9-deflection"}],
+    "bogus": 1
+  })");
+  std::string error;
+  EXPECT_FALSE(load_daemon_config(file, &error));
+  // The TLS section's rules are the MQTT adapter's, checked with the client's options
+  // (tests/daemon: CheckConfigNamesTheBrokersProblems).
+  for (const char* expected :
+       {"/broker/port: expected an integer in [1, 65535], found 0",
+        "/cylinders/effective_area_m2: expected a number > 0, found -1",
+        "/alarms/collision/warnin: unknown key", "/alarms/resonance/meaningful_in/0: expected one of",
+        "/channels/0/channel: no such channel on this hoist", "/bogus: unknown key"}) {
+    EXPECT_NE(error.find(expected), std::string::npos) << "missing: " << expected << "\nin:\n" << error;
+  }
+  EXPECT_NE(error.find(file), std::string::npos);
+}
+
+TEST(DaemonConfig, ABadHoistFileIsReportedWithItsOwnKeyPath) {
+  const std::string hoist = write_temp("bad_hoist_for_daemon.json", R"({"site": "x"})");
+  const std::string file = write_temp("daemon_bad_hoist.json", R"({"hoist_file": ")" + hoist + R"(", "broker": {"host": "h"}})");
+  std::string error;
+  EXPECT_FALSE(load_daemon_config(file, &error));
+  EXPECT_NE(error.find("/hoist_file: the hoist file is not valid"), std::string::npos) << error;
+  EXPECT_NE(error.find("/geometry: missing (required)"), std::string::npos) << error;
+}
+
+TEST(DaemonConfig, SectionsCheckThemselvesAndTheReaderNamesTheKey) {
+  const std::string file = write_temp("bad_sections.json", R"({
+    "hoist_file": ")" + kSource + R"(/config/hoists/yaoqiao.json",
+    "broker": {"host": "127.0.0.1"},
+    "cylinders": {"effective_area_m2": 0.0201, "per_cylinder": [{}, {"offset_n": 1}, {"effective_area_m2": 0}, {}]},
+    "estimation": {"harmonic_window_s": 1, "end_stop_window_s": 4000, "startup_grace_s": -5},
+    "prediction": {"time_step_s": 1, "damping_ratio": 1}
+  })");
+  std::string error;
+  EXPECT_FALSE(load_daemon_config(file, &error));
+  for (const char* expected :
+       {"/estimation/harmonic_window_s: expected a number in [2, 600], found 1",
+        "/estimation/end_stop_window_s: expected a number in [5, 3600], found 4000",
+        "/estimation/startup_grace_s: expected a number in [0, 3600], found -5",
+        "/cylinders/per_cylinder/2/effective_area_m2: expected a number > 0, found 0",
+        "/prediction/time_step_s: expected a number in [0.0001, 0.01], found 1",
+        "/prediction/damping_ratio: expected a number >= 0 and < 1"}) {
+    EXPECT_NE(error.find(expected), std::string::npos) << "missing: " << expected << "\nin:\n" << error;
+  }
+  // Each problem once.
+  EXPECT_EQ(error.find("harmonic_window_s"), error.rfind("harmonic_window_s")) << error;
+}
+
+TEST(DaemonConfig, ABadHoistFileIsTheOnlyProblemReported) {
+  const std::string file = write_temp("daemon_bad_hoist_only.json", R"({"hoist_file": "nosuch.json",
+    "broker": {"host": "h"}, "alarms": {}, "cylinders": {"effective_area_m2": 0.0201}})");
+  std::string error;
+  EXPECT_FALSE(load_daemon_config(file, &error));
+  EXPECT_NE(error.find("/hoist_file"), std::string::npos) << error;
+  // The keys after it are fine: they are not called unknown.
+  EXPECT_EQ(error.find("unknown key"), std::string::npos) << error;
+}
+
+TEST(DaemonConfig, MissingOrBrokenFilesAreNamed) {
+  std::string error;
+  EXPECT_FALSE(load_daemon_config("/nonexistent/catenaryd.json", &error));
+  EXPECT_NE(error.find("cannot open /nonexistent/catenaryd.json"), std::string::npos) << error;
+  EXPECT_FALSE(load_daemon_config(write_temp("broken.json", "{\"hoist_file\": "), &error));
+  EXPECT_NE(error.find("not valid JSON"), std::string::npos) << error;
+}
+
+}  // namespace
+}  // namespace catenary::config

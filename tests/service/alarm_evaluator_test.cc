@@ -1,0 +1,134 @@
+#include "catenary/service/alarm_evaluator.h"
+
+#include <gtest/gtest.h>
+
+#include "hoist_configs.h"
+
+namespace catenary::service {
+namespace {
+
+constexpr double kT0 = 1765650000.0;
+
+// Estimates built by hand: a steady cruise, every channel healthy, the given b per rope.
+Estimates steady_estimates(const config::MonitorConfig& c, const std::vector<double>& b) {
+  Estimates e;
+  e.t_s = kT0;
+  e.rotation.valid = true;
+  e.rotation.t_s = kT0;
+  e.rotation.state = estimate::OperatingState::kSteady;
+  e.rotation.speed_m_per_s = c.hoist.standard_trip.cruise_speed_m_per_s;
+  e.operating_state = alarm::OperatingState::kSteady;
+  const size_t n = size_t(c.hoist.rope_count());
+  e.sheaves.resize(n);
+  e.measured_transverse_mm.assign(n, 0);
+  e.transverse_last_t_s.assign(n, std::nullopt);
+  e.tension.valid = true;
+  e.tension.imbalance = b;
+  e.tension.imbalance_min = b;
+  e.tension.imbalance_max = b;
+  e.tension.tension_n.assign(n, 130e3);
+  e.pressures_ok = true;
+  return e;
+}
+
+struct Evaluation {
+  const config::MonitorConfig& config;
+  alarm::AlarmEngine engine{config.rules};
+  AlarmEvaluator evaluator{config, engine};
+  std::vector<alarm::AlarmTransition> transitions = {};
+  void run(const Estimates& e, const PredictionStatus& p, double now_s, double start_s) {
+    evaluator.evaluate(e, p, now_s, start_s, [&](std::vector<alarm::AlarmTransition>&& t) {
+      transitions.insert(transitions.end(), t.begin(), t.end());
+    });
+  }
+  std::optional<double> value(const alarm::AlarmId& id) const { return engine.state(id).value; }
+};
+
+TEST(AlarmEvaluator, ImbalanceIsTheShareEachRopeDepartsFromTheMean) {
+  for (const config::MonitorConfig& c : {testing::paper_monitor_config(), testing::second_hoist_monitor_config()}) {
+    Evaluation ev{c};
+    std::vector<double> b(size_t(c.hoist.rope_count()), 1.0);
+    b.front() = 1.06;
+    b.back() = 0.88;
+    ev.run(steady_estimates(c, b), {}, kT0, kT0 - 100);
+    for (int k = 1; k <= c.hoist.rope_count(); ++k)
+      EXPECT_NEAR(*ev.value(alarm::imbalance_id(k)), 100 * std::abs(b[size_t(k - 1)] - 1), 1e-9) << "rope " << k;
+  }
+}
+
+TEST(AlarmEvaluator, CollisionIsTheSumOfTwoPredictedAmplitudesAgainstTheClearSpacing) {
+  const config::MonitorConfig c = testing::second_hoist_monitor_config();
+  Evaluation ev{c};
+  PredictionResult p;
+  p.ok = true;
+  p.t_s = kT0;
+  for (int k = 1; k <= 6; ++k) {
+    CatenaryPrediction cp;
+    cp.catenary = k;
+    cp.ok = true;
+    cp.max_amplitude_m = 0.010 * k;  // 10, 20, ... 60 mm
+    p.catenaries.push_back(cp);
+  }
+  ev.run(steady_estimates(c, std::vector<double>(6, 1.0)), {&p, kT0 - 1}, kT0, kT0 - 100);
+  const double spacing_mm = c.hoist.clear_spacing_m * 1e3;  // 300 mm
+  for (int k = 1; k < 6; ++k)
+    EXPECT_NEAR(*ev.value(alarm::collision_id(k)), 100 * (10.0 * k + 10.0 * (k + 1)) / spacing_mm, 1e-9);
+  for (int k = 1; k <= 6; ++k) EXPECT_NEAR(*ev.value(alarm::amplitude_id(k)), 10.0 * k, 1e-9);
+  EXPECT_EQ(*ev.value(alarm::model_id()), 0.0);
+}
+
+TEST(AlarmEvaluator, ResonanceIsTheSmallestMarginToAPresentHarmonic) {
+  const config::MonitorConfig c = testing::paper_monitor_config();
+  Evaluation ev{c};
+  Estimates e = steady_estimates(c, std::vector<double>(4, 1.0));
+  e.modal.valid = true;
+  for (int k = 1; k <= 4; ++k) {
+    estimate::CatenaryModalState cat;
+    cat.catenary = k;
+    // Mode 1 at 2 % from harmonic 2, present (4 mm); mode 2 at 0.5 % from harmonic 4, absent
+    // (below resonance_min_excitation_mm): the margin is 2 %.
+    estimate::ModeMatch m1;
+    m1.pair = {1, 1.3668, 2, 1.34, 0.02};
+    m1.sheave_amplitude_mm = 4.0;
+    estimate::ModeMatch m2;
+    m2.pair = {2, 2.6934, 4, 2.68, 0.005};
+    m2.sheave_amplitude_mm = 0.01;
+    cat.modes = {m1, m2};
+    e.modal.catenaries.push_back(cat);
+  }
+  ev.run(e, {}, kT0, kT0 - 100);
+  for (int k = 1; k <= 4; ++k) EXPECT_NEAR(*ev.value(alarm::resonance_id(k)), 2.0, 1e-9);
+}
+
+// A required stream never received raises its sensor alarm only after the start-up grace; an
+// optional one never; and a groove whose channel is unhealthy is not evaluated.
+TEST(AlarmEvaluator, SensorsAfterTheGraceAndNoDeflectionFromAFaultySensor) {
+  const config::MonitorConfig c = testing::paper_monitor_config();
+  Evaluation ev{c};
+  Estimates e = steady_estimates(c, std::vector<double>(4, 1.0));
+  ingest::ChannelHealth speed;
+  speed.channel = {ingest::ChannelKind::kWinderSpeed, 0};
+  speed.name = "winder-speed";
+  speed.problems.push_back({ingest::HealthProblemKind::kNeverReceived, "winder-speed: never received"});
+  ingest::ChannelHealth position = speed;
+  position.channel = {ingest::ChannelKind::kWinderPosition, 0};
+  position.name = "winder-position";
+  ingest::ChannelHealth sheave4;
+  sheave4.channel = {ingest::ChannelKind::kSheaveDeflection, 4};
+  sheave4.name = "sheave-4-deflection";
+  sheave4.problems.push_back({ingest::HealthProblemKind::kStuck, "sheave-4-deflection: stuck"});
+  e.health = {speed, position, sheave4};
+  e.sheaves[3].deflection.valid = true;
+  e.sheaves[3].deflection.amplitude_mm = 9;
+  const double grace = c.estimation.startup_grace_s;
+  ev.run(e, {}, kT0, kT0 - grace / 2);
+  EXPECT_FALSE(ev.value(alarm::sensor_id("winder-speed")));  // within the grace: not evaluated
+  ev.run(e, {}, kT0 + grace, kT0 - grace / 2);
+  EXPECT_EQ(*ev.value(alarm::sensor_id("winder-speed")), 1.0);
+  EXPECT_EQ(*ev.value(alarm::sensor_id("winder-position")), 0.0);
+  EXPECT_EQ(*ev.value(alarm::sensor_id("sheave-4-deflection")), 1.0);
+  EXPECT_FALSE(ev.value(alarm::sheave_deflection_id(4)));
+}
+
+}  // namespace
+}  // namespace catenary::service

@@ -1,0 +1,10 @@
+catenary_test(wire_tests
+  SOURCES
+    alarm_payloads_test.cc
+    bad_payloads_test.cc
+    message_ingest_test.cc
+    payload_decoder_test.cc
+    recorded_log_test.cc
+    topic_map_test.cc
+    topics_test.cc
+  LIBS catenary::ingest catenary::wire catenary::alarm)
