@@ -4,9 +4,17 @@ find_package(spdlog REQUIRED)
 
 add_library(catenary_mqtt
   backoff.cc
+  callbacks.cc
   client.cc
+  connection.cc
+  error_text.cc
+  handle_setup.cc
   library.cc
-  password_file.cc)
+  network_thread.cc
+  options.cc
+  password_file.cc
+  rate_limited_log.cc
+  tcp_probe.cc)
 add_library(catenary::mqtt ALIAS catenary_mqtt)
 target_include_directories(catenary_mqtt PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)

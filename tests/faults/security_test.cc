@@ -299,7 +299,9 @@ TEST(SecuritySources, OnlyInsecureSkipVerifyTurnsTlsVerificationOff) {
     }
   }
   EXPECT_EQ(hits.size(), 2u) << "expected mosquitto_tls_opts_set and mosquitto_tls_insecure_set once each";
-  const std::string client = read_text((root / "src/mqtt/client.cc").string());
+  std::string client;  // the adapter's sources, in whichever of its files the warnings live
+  for (const auto& e : std::filesystem::directory_iterator(root / "src/mqtt"))
+    if (e.path().extension() == ".cc") client += read_text(e.path().string());
   EXPECT_NE(client.find("TLS certificate verification is DISABLED"), std::string::npos);
   EXPECT_NE(client.find("connected WITHOUT TLS certificate verification"), std::string::npos);
   // Nothing sets the option but the configuration reader (and the CLI tools have no flag).

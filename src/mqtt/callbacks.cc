@@ -1,0 +1,138 @@
+// What libmosquitto calls back: on the network thread, under the library's callback mutex.
+// Each copies what it needs and returns; the owner's handlers run from here.
+#include "client_impl.h"
+
+namespace catenary::mqtt {
+
+void MqttClient::Impl::on_connect(int rc, int flags) {
+  if (rc != 0) {
+    refused_reason = rc;
+    return;
+  }
+  const bool session_present = (flags & 1) != 0;
+  connected = true;
+  conn.connack();
+  counters.connects++;
+  disconnect_reason = 0;
+  logger->info("MQTT {}: connected as {} (session {})", endpoint, opts.client_id,
+               session_present ? "resumed" : "new");
+  if (opts.tls.insecure_skip_verify)
+    logger->warn("MQTT {}: connected WITHOUT TLS certificate verification "
+                 "(tls.insecure_skip_verify)",
+                 endpoint);
+  // No session at the broker (or our first connection: a resumed session from an earlier
+  // run may hold other subscriptions than this configuration): subscribe to everything.
+  if (!session_present || !subscribed_once) {
+    for (const Subscription& s : opts.subscriptions) {
+      const int src = mosquitto_subscribe_v5(m, nullptr, s.filter.c_str(), s.qos, 0, nullptr);
+      if (src != MOSQ_ERR_SUCCESS)
+        logger->error("MQTT {}: cannot subscribe to {}: {}", endpoint, s.filter,
+                      mosquitto_strerror(src));
+    }
+    subscribed_once = true;
+  }
+  if (opts.will && !opts.online_payload.empty()) {
+    int mid = 0;
+    const int prc = mosquitto_publish_v5(m, &mid, opts.will->topic.c_str(),
+                                         static_cast<int>(opts.online_payload.size()),
+                                         opts.online_payload.data(), opts.will->qos,
+                                         opts.will->retain, nullptr);
+    if (prc == MOSQ_ERR_SUCCESS)
+      internal_mids.insert(mid);
+    else
+      logger->error("MQTT {}: cannot publish the online status: {}", endpoint,
+                    mosquitto_strerror(prc));
+  }
+  // A new outage after this connection is reported at once, not as a repeat.
+  rate_limited.forget_prefix("connect: ");
+  rate_limited.forget_prefix("lost: ");
+  if (handlers.on_connected) handlers.on_connected(session_present);
+}
+
+void MqttClient::Impl::on_disconnect(int rc) {
+  disconnect_reason = rc;
+  connected = false;
+}
+
+void MqttClient::Impl::on_publish(int mid, int reason) {
+  const bool ok = reason < 0x80;
+  if (internal_mids.erase(mid) > 0) {
+    if (mid == offline_mid) {
+      offline_done = true;
+      offline_acked = ok;
+    }
+    if (!ok)
+      logger->error("MQTT {}: the broker refused the status message: {} (reason {})", endpoint,
+                    mosquitto_reason_string(reason), reason);
+    return;
+  }
+  if (ok) {
+    counters.delivered++;
+  } else {
+    counters.publish_failures++;
+    rate_limited.log(*logger, spdlog::level::warn, "publish: " + std::to_string(reason),
+                     fmt::format("MQTT {}: the broker refused message {}: {} (reason {})",
+                                 endpoint, mid, mosquitto_reason_string(reason), reason));
+  }
+  if (handlers.on_delivered) handlers.on_delivered(mid, ok, reason);
+}
+
+void MqttClient::Impl::on_message(const mosquitto_message& msg) {
+  const std::size_t size = msg.payloadlen > 0 ? static_cast<std::size_t>(msg.payloadlen) : 0;
+  const char* topic = msg.topic ? msg.topic : "";
+  auto drop = [&](const char* kind, std::string reason) {
+    Dropped d{topic, size, std::move(reason)};
+    rate_limited.log(*logger, spdlog::level::warn, std::string("drop: ") + kind,
+                     fmt::format("MQTT {}: dropped a message on {}: {}", endpoint, d.topic,
+                                 d.reason));
+    if (handlers.on_dropped) handlers.on_dropped(d);
+  };
+  // The size cap comes first: an oversize payload is never copied or parsed.
+  if (size > opts.max_payload_bytes) {
+    counters.dropped_oversize++;
+    drop("oversize", "payload of " + std::to_string(size) + " bytes exceeds max_payload_bytes " +
+                         std::to_string(opts.max_payload_bytes));
+    return;
+  }
+  Message out;
+  out.topic = topic;
+  out.payload.assign(static_cast<const char*>(msg.payload), size);
+  out.qos = msg.qos;
+  out.retain = msg.retain;
+  out.received = std::chrono::system_clock::now();
+  if (handlers.on_message) {
+    counters.messages_in++;
+    handlers.on_message(std::move(out));
+    return;
+  }
+  {
+    std::lock_guard lock(inbox_mu);
+    if (inbox.size() < opts.inbox_capacity) {
+      inbox.push_back(std::move(out));
+      counters.messages_in++;
+      inbox_cv.notify_one();
+      return;
+    }
+  }
+  counters.dropped_inbox_full++;
+  drop("inbox", "inbox full (inbox_capacity " + std::to_string(opts.inbox_capacity) + ")");
+}
+
+void MqttClient::Impl::on_log(int level, const char* text) {
+  const std::string line = text ? text : "";
+  if (level & MOSQ_LOG_ERR) {
+    {
+      std::lock_guard lock(lib_error_mu);
+      last_lib_error = line;
+    }
+    rate_limited.log(*logger, spdlog::level::err, "lib: " + line,
+                     fmt::format("MQTT {}: libmosquitto: {}", endpoint, line));
+  } else if (level & MOSQ_LOG_WARNING) {
+    rate_limited.log(*logger, spdlog::level::warn, "lib: " + line,
+                     fmt::format("MQTT {}: libmosquitto: {}", endpoint, line));
+  } else {
+    logger->trace("MQTT {}: libmosquitto: {}", endpoint, line);
+  }
+}
+
+}  // namespace catenary::mqtt
