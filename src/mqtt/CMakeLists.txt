@@ -14,7 +14,8 @@ add_library(catenary_mqtt
   options.cc
   password_file.cc
   rate_limited_log.cc
-  tcp_probe.cc)
+  tcp_probe.cc
+  topic.cc)
 add_library(catenary::mqtt ALIAS catenary_mqtt)
 target_include_directories(catenary_mqtt PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)

@@ -7,6 +7,7 @@ catenary_test(mqtt_tests
   SOURCES
     options_test.cc
     connection_test.cc
+    topic_test.cc
     broker_fixture_test.cc
     client_test.cc
     fault_test.cc

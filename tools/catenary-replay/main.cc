@@ -2,8 +2,6 @@
 // original timing, faster, or as fast as possible, QoS 1, waiting for every acknowledgement
 // before it exits. Exit codes: 0 every message acknowledged, 1 some failed or were not
 // acknowledged (or no connection), 2 usage or input error. Message on stderr.
-#include <mosquitto.h>
-
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <chrono>
@@ -19,6 +17,7 @@
 #include "catenary/ingest/recorded_log.h"
 #include "catenary/json/reader.h"
 #include "catenary/mqtt/client.h"
+#include "catenary/mqtt/topic.h"
 #include "cli.h"
 
 namespace {
@@ -32,11 +31,8 @@ extern "C" void on_signal(int) { g_stop = 1; }
 
 bool matches_any(const std::vector<std::string>& filters, const std::string& topic) {
   if (filters.empty()) return true;
-  for (const std::string& f : filters) {
-    bool result = false;
-    if (mosquitto_topic_matches_sub(f.c_str(), topic.c_str(), &result) == MOSQ_ERR_SUCCESS && result)
-      return true;
-  }
+  for (const std::string& f : filters)
+    if (catenary::mqtt::topic_matches(f, topic)) return true;
   return false;
 }
 

@@ -1,8 +1,8 @@
 #include "cli.h"
 
-#include <mosquitto.h>
-
 #include <iostream>
+
+#include "catenary/mqtt/topic.h"
 
 namespace catenary::tools {
 
@@ -20,7 +20,7 @@ std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv, cons
 
 bool check_topic_filters(const std::vector<std::string>& filters, const std::string& tool_name) {
   for (const auto& f : filters) {
-    if (mosquitto_sub_topic_check(f.c_str()) != MOSQ_ERR_SUCCESS) {
+    if (!mqtt::is_valid_topic_filter(f)) {
       std::cerr << tool_name << ": --topic: not a valid topic filter: \"" << f << "\"\n";
       return false;
     }
