@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "temp_dir.h"
+#include "temp_dir.h"  // tests/support
 
 namespace catenary::alarm {
 namespace {
@@ -29,9 +29,9 @@ std::vector<std::uint64_t> ids(const std::vector<OutboxMessage>& list) {
 }
 
 TEST(Outbox, PendingMessagesSurviveAReopenInIdOrder) {
-  testing::TempDir dir;
+  test::TempDir dir{"catenary-alarm"};
   {
-    auto box = open_ok(dir.str());
+    auto box = open_ok(dir.path());
     std::string error;
     OutboxMessage retained = message(7);
     retained.retain = true;
@@ -46,7 +46,7 @@ TEST(Outbox, PendingMessagesSurviveAReopenInIdOrder) {
     EXPECT_EQ(error, "outbox: message 9 is already pending");
     EXPECT_FALSE(box->add(message(0), &error));
   }  // no clean shutdown step: what add() returned true for is on disk
-  auto box = open_ok(dir.str());
+  auto box = open_ok(dir.path());
   EXPECT_TRUE(box->warnings().empty());
   const auto pending = box->pending();
   ASSERT_EQ(ids(pending), (std::vector<std::uint64_t>{7, 9}));
@@ -57,24 +57,24 @@ TEST(Outbox, PendingMessagesSurviveAReopenInIdOrder) {
 }
 
 TEST(Outbox, ATornLastRecordIsIgnoredWithAWarning) {
-  testing::TempDir dir;
+  test::TempDir dir{"catenary-alarm"};
   std::uintmax_t size_after_two = 0;
   {
-    auto box = open_ok(dir.str());
+    auto box = open_ok(dir.path());
     std::string error;
     ASSERT_TRUE(box->add(message(1), &error));
     ASSERT_TRUE(box->add(message(2), &error));
     size_after_two = std::filesystem::file_size(box->file());
     ASSERT_TRUE(box->add(message(3), &error));
   }
-  const auto file = dir.path() / kOutboxFileName;
+  const auto file = dir.file(kOutboxFileName);
   const auto full = std::filesystem::file_size(file);
   // Cut the last record at every point inside it: each time the first two come back.
   for (std::uintmax_t cut = size_after_two + 1; cut < full; cut += 7) {
-    testing::TempDir copy_dir("cut-" + std::to_string(cut));
-    std::filesystem::copy_file(file, copy_dir.path() / kOutboxFileName);
-    std::filesystem::resize_file(copy_dir.path() / kOutboxFileName, cut);
-    auto box = open_ok(copy_dir.str());
+    test::TempDir copy_dir("catenary-alarm-cut-" + std::to_string(cut));
+    std::filesystem::copy_file(file, copy_dir.file(kOutboxFileName));
+    std::filesystem::resize_file(copy_dir.file(kOutboxFileName), cut);
+    auto box = open_ok(copy_dir.path());
     ASSERT_EQ(ids(box->pending()), (std::vector<std::uint64_t>{1, 2})) << "cut at " << cut;
     ASSERT_EQ(box->warnings().size(), 1u);
     EXPECT_NE(box->warnings()[0].find("ignored the last " + std::to_string(cut - size_after_two) +
@@ -85,38 +85,38 @@ TEST(Outbox, ATornLastRecordIsIgnoredWithAWarning) {
     std::string error;
     ASSERT_TRUE(box->add(message(4), &error)) << error;
     box.reset();
-    box = open_ok(copy_dir.str());
+    box = open_ok(copy_dir.path());
     EXPECT_EQ(ids(box->pending()), (std::vector<std::uint64_t>{1, 2, 4}));
     EXPECT_TRUE(box->warnings().empty());
   }
 }
 
 TEST(Outbox, AGarbledRecordIsNotTakenForAMessage) {
-  testing::TempDir dir;
+  test::TempDir dir{"catenary-alarm"};
   {
-    auto box = open_ok(dir.str());
+    auto box = open_ok(dir.path());
     std::string error;
     ASSERT_TRUE(box->add(message(1), &error));
   }
-  const auto file = dir.path() / kOutboxFileName;
+  const auto file = dir.file(kOutboxFileName);
   std::fstream f(file, std::ios::in | std::ios::out | std::ios::binary);
   f.seekp(-5, std::ios::end);
   f.put('X');  // inside the payload: the CRC no longer matches
   f.close();
-  auto box = open_ok(dir.str());
+  auto box = open_ok(dir.path());
   EXPECT_TRUE(box->pending().empty());
   ASSERT_EQ(box->warnings().size(), 1u);
-  EXPECT_TRUE(std::filesystem::exists(dir.path() / (std::string(kOutboxFileName) + ".damaged")));
+  EXPECT_TRUE(std::filesystem::exists(dir.file(std::string(kOutboxFileName) + ".damaged")));
 }
 
 TEST(Outbox, ManyMessagesAndCompactionKeepOnlyThePending) {
-  testing::TempDir dir;
+  test::TempDir dir{"catenary-alarm"};
   OutboxOptions options;
   options.compact_after_delivered = 50;  // the default (1024) would need many more messages
   const std::uint64_t n = 400;
   {
     std::string error;
-    auto box = Outbox::open(dir.str(), &error, options);
+    auto box = Outbox::open(dir.path(), &error, options);
     ASSERT_TRUE(box) << error;
     for (std::uint64_t id = 1; id <= n; ++id) ASSERT_TRUE(box->add(message(id), &error));
     const auto all_bytes = box->journal_bytes();
@@ -127,7 +127,7 @@ TEST(Outbox, ManyMessagesAndCompactionKeepOnlyThePending) {
     EXPECT_EQ(box->journal_bytes(), std::filesystem::file_size(box->file()));
   }
   {
-    auto box = open_ok(dir.str());
+    auto box = open_ok(dir.path());
     const auto pending = box->pending();
     ASSERT_EQ(pending.size(), n / 2);
     for (size_t i = 0; i < pending.size(); ++i) ASSERT_EQ(pending[i], message(2 * (i + 1)));
@@ -137,14 +137,14 @@ TEST(Outbox, ManyMessagesAndCompactionKeepOnlyThePending) {
     EXPECT_LT(box->journal_bytes(), 32u);
     EXPECT_EQ(box->max_id(), n);
   }
-  auto box = open_ok(dir.str());
+  auto box = open_ok(dir.path());
   EXPECT_TRUE(box->pending().empty());
   EXPECT_EQ(box->max_id(), n);  // kept across compaction, so ids are never reissued
 }
 
 TEST(Outbox, CompactsWhenAllAreDelivered) {
-  testing::TempDir dir;
-  auto box = open_ok(dir.str());
+  test::TempDir dir{"catenary-alarm"};
+  auto box = open_ok(dir.path());
   const auto empty_bytes = box->journal_bytes();
   std::string error;
   ASSERT_TRUE(box->add(message(5), &error));
@@ -158,10 +158,10 @@ TEST(Outbox, CompactsWhenAllAreDelivered) {
 }
 
 TEST(Outbox, OpenFailsWithAMessageWhenTheDirectoryCannotBeMade) {
-  testing::TempDir dir;
-  std::ofstream(dir.path() / "file") << "x";
+  test::TempDir dir{"catenary-alarm"};
+  std::ofstream(dir.file("file")) << "x";
   std::string error;
-  EXPECT_FALSE(Outbox::open((dir.path() / "file").string(), &error));
+  EXPECT_FALSE(Outbox::open(dir.file("file"), &error));
   EXPECT_NE(error.find("not a directory"), std::string::npos) << error;
 }
 

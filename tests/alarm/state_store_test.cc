@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "temp_dir.h"
+#include "temp_dir.h"  // tests/support
 
 namespace catenary::alarm {
 namespace {
@@ -27,8 +27,8 @@ void write(const std::string& file, const std::string& text) {
 }
 
 TEST(StateStore, SavesAndLoadsTheEngineSoIdsKeepIncreasing) {
-  testing::TempDir dir;
-  const StateStore store(dir.str());
+  test::TempDir dir{"catenary-alarm"};
+  const StateStore store(dir.path());
   std::uint64_t last_id = 0;
   {
     AlarmEngine e({amplitude_rule()});
@@ -56,15 +56,15 @@ TEST(StateStore, SavesAndLoadsTheEngineSoIdsKeepIncreasing) {
 }
 
 TEST(StateStore, AMissingFileIsNotAnError) {
-  testing::TempDir dir;
-  const auto r = StateStore(dir.str()).load();
+  test::TempDir dir{"catenary-alarm"};
+  const auto r = StateStore(dir.path()).load();
   EXPECT_EQ(r.status, StateStore::LoadStatus::kMissing);
   EXPECT_TRUE(r.message.empty());
 }
 
 TEST(StateStore, CorruptFilesGiveAMessageNamingTheFileAndTheProblem) {
-  testing::TempDir dir;
-  const StateStore store(dir.str());
+  test::TempDir dir{"catenary-alarm"};
+  const StateStore store(dir.path());
 
   write(store.file(), "{\"format\": \"catenaryd-alarm-state\", \"next_ev");  // torn
   auto r = store.load();
@@ -92,8 +92,8 @@ TEST(StateStore, CorruptFilesGiveAMessageNamingTheFileAndTheProblem) {
 }
 
 TEST(StateStore, SaveFailsCleanlyWhenTheDirectoryIsMissing) {
-  testing::TempDir dir;
-  const StateStore store(dir.str() + "/absent");
+  test::TempDir dir{"catenary-alarm"};
+  const StateStore store(dir.path() + "/absent");
   std::string error;
   EXPECT_FALSE(store.save(EngineSnapshot{}, &error));
   EXPECT_NE(error.find("absent/alarms.json.tmp"), std::string::npos) << error;

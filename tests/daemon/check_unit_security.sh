@@ -1,8 +1,12 @@
 #!/bin/sh
-# Fails when the unit's systemd-analyze security exposure is above 2.0; skips (77) when
-# systemd-analyze is not installed.
+# Fails when the unit's systemd-analyze security exposure is above 2.0. Without
+# systemd-analyze it skips (77), except under CI=true, where a missing tool fails the test.
 unit="$1"
 if ! command -v systemd-analyze >/dev/null 2>&1; then
+  if [ "${CI:-}" = "true" ]; then
+    echo "FAIL: systemd-analyze not found (CI=true: a missing tool fails the test)"
+    exit 1
+  fi
   echo "SKIP: systemd-analyze not found"
   exit 77
 fi

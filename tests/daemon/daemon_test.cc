@@ -109,7 +109,7 @@ class NotifySocket {
 class DaemonTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!MosquittoBroker::available()) GTEST_SKIP() << "no mosquitto binary";
+    SKIP_WITHOUT_BROKER();
     std::filesystem::create_directories(dir_.file("state"));
   }
 

@@ -188,7 +188,7 @@ std::string join(const std::set<std::string>& s) {
 class BundledScenarioThroughBroker : public ::testing::TestWithParam<std::string> {
  protected:
   void SetUp() override {
-    if (!MosquittoBroker::available()) GTEST_SKIP() << "no mosquitto binary";
+    SKIP_WITHOUT_BROKER();
   }
 };
 

@@ -30,7 +30,7 @@ BrokerOptions fault_broker_options() {
 class BrokerFaultTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!MosquittoBroker::available()) GTEST_SKIP() << "no mosquitto binary";
+    SKIP_WITHOUT_BROKER();
     std::filesystem::create_directories(dir_.file("state"));
   }
   std::string write_config(const json& c, const std::string& name = "catenaryd.json") {
@@ -80,6 +80,7 @@ TEST_P(BrokerOutageTest, DaemonReconnectsAndEveryEventReachesThePersistentSubscr
   TempDir pki_dir("catenary-faults-pki");
   json config;
   if (c.tls) {
+    CATENARY_REQUIRE_PROGRAM("openssl");
     std::string error;
     const auto pki = make_test_pki(pki_dir.path(), "site", &error);
     ASSERT_TRUE(pki) << error;
@@ -224,7 +225,7 @@ TEST_F(BrokerFaultTest, DaemonSigkilledMidStreamRestartsWithItsStatesAndReplaysT
     const auto states = retained_states(broker.port(), prefix_);
     EXPECT_EQ(states.size(), kAlarmCount);
     EXPECT_GE(max_event_id(states), seen_before);
-    const auto status = retained(broker.port(), prefix_ + "/status", 5s);
+    const auto status = retained_payload(broker.port(), prefix_ + "/status", 5s);
     ASSERT_TRUE(status);
     EXPECT_EQ(parse(*status).value("state", ""), "online");
     std::this_thread::sleep_for(1s);
@@ -279,10 +280,10 @@ TEST_F(BrokerFaultTest, SlowSubscriberLosesNothingAndDoesNotBlockTheDaemon) {
   // Receive maximum 2 and 80 ms per message: at most 12 events/s.
   Scada scada(broker.port(), prefix_, {}, 2, 80ms);
   ASSERT_TRUE(scada.connect());
-  ClientOptions fast_options;
+  ObserverOptions fast_options;
   fast_options.client_id = "fast-" + prefix_.substr(6);
   fast_options.subscribe = {prefix_ + "/estimate/health", prefix_ + "/event/command"};
-  MqttPeer fast(broker.port(), fast_options);
+  TestObserver fast(broker.port(), fast_options);
   ASSERT_TRUE(fast.wait_ready(kWait));
   DaemonProcess d({"--config", write_config(daemon_config(broker.port(), prefix_, dir_.file("state")))},
                   dir_.file("daemon.log"));
@@ -305,8 +306,8 @@ TEST_F(BrokerFaultTest, SlowSubscriberLosesNothingAndDoesNotBlockTheDaemon) {
     // An ack while the subscriber lags is answered at once.
     const std::size_t replies = fast.count(prefix_ + "/event/command");
     const auto asked = std::chrono::steady_clock::now();
-    MqttPeer op(broker.port(), client("op-" + prefix_.substr(6)));
-    ASSERT_TRUE(op.wait_connected(kWait));
+    TestObserver op(broker.port(), observer("op-" + prefix_.substr(6)));
+    ASSERT_TRUE(op.connected(kWait));
     feeder.stop();
     ASSERT_EQ(op.publish(prefix_ + "/cmd/alarm/ack", R"({"alarm":"model/prediction"})"), 0);
     ASSERT_TRUE(eventually([&] { return fast.count(prefix_ + "/event/command") > replies; }, 2s));

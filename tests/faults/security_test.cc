@@ -11,7 +11,9 @@ namespace {
 class SecurityTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!MosquittoBroker::available()) GTEST_SKIP() << "no mosquitto binary";
+    SKIP_WITHOUT_BROKER();
+    CATENARY_REQUIRE_PROGRAM("openssl");           // the test PKI
+    CATENARY_REQUIRE_PROGRAM("mosquitto_passwd");  // the broker's password file
   }
   std::string state_dir(const std::string& name) {
     std::filesystem::create_directories(dir_.file(name));
@@ -60,10 +62,10 @@ TEST_F(SecurityTest, TlsWithClientCertificatesConnectsAndAWrongCaNeverDoes) {
   ic["broker"]["tls"]["insecure_skip_verify"] = true;
   DaemonProcess i({"--config", write_config(ic, "insecure.json")}, dir_.file("insecure.log"));
 
-  const auto status = retained(broker.port(), good + "/status", kWait, auth);
+  const auto status = retained_payload(broker.port(), good + "/status", kWait, auth);
   ASSERT_TRUE(status) << d.log() << broker.log();
   EXPECT_EQ(parse(*status).value("state", ""), "online");
-  EXPECT_TRUE(retained(broker.port(), good + "/alarm/sensor/winder-speed", kWait, auth));
+  EXPECT_TRUE(retained_payload(broker.port(), good + "/alarm/sensor/winder-speed", kWait, auth));
 
   // The wrong CA: never connects, keeps retrying, says why.
   EXPECT_TRUE(w.log_contains("certificate verify failed", kWait)) << w.log();
@@ -77,11 +79,11 @@ TEST_F(SecurityTest, TlsWithClientCertificatesConnectsAndAWrongCaNeverDoes) {
     EXPECT_TRUE(p->running());
     EXPECT_EQ(p->count_in_log("connected as"), 0u) << p->log();
   }
-  EXPECT_FALSE(retained(broker.port(), wrong_ca + "/status", 500ms, auth));
-  EXPECT_FALSE(retained(broker.port(), no_cert + "/status", 500ms, auth));
+  EXPECT_FALSE(retained_payload(broker.port(), wrong_ca + "/status", 500ms, auth));
+  EXPECT_FALSE(retained_payload(broker.port(), no_cert + "/status", 500ms, auth));
   // A plain-TCP client gets nowhere on the TLS listener.
-  MqttPeer plain(broker.port(), client("plain-" + good.substr(6)));
-  EXPECT_FALSE(plain.wait_connected(1s));
+  TestObserver plain(broker.port(), observer("plain-" + good.substr(6)));
+  EXPECT_FALSE(plain.connected(1s));
   for (auto* p : {&d, &w, &n, &i}) {
     p->signal(SIGTERM);
     EXPECT_EQ(p->wait(kWait), 0) << p->log();
@@ -122,11 +124,11 @@ TEST_F(SecurityTest, PasswordsAndAnAclLetOnlyTheOperatorCommand) {
   wc["broker"]["password_file"] = dir_.file("wrong.pw");
   DaemonProcess wrong({"--config", write_config(wc, "wrong.json")}, dir_.file("wrong.log"));
 
-  ClientOptions so = client("scada-" + prefix.substr(6));
+  ObserverOptions so = observer("scada-" + prefix.substr(6));
   so.subscribe = {prefix + "/#"};
   so.auth.username = "scada";
   so.auth.password = "scada-secret";
-  MqttPeer scada(broker.port(), so);
+  TestObserver scada(broker.port(), so);
   ASSERT_TRUE(scada.wait_ready(kWait));
   const std::string alarm = prefix + "/alarm/sensor/winder-speed";
   ASSERT_TRUE(scada.wait_for([&](const auto& m) { return m.topic == alarm && parse(m.payload).value("active", false); },
@@ -134,13 +136,13 @@ TEST_F(SecurityTest, PasswordsAndAnAclLetOnlyTheOperatorCommand) {
       << d.log() << broker.log();
 
   // Anonymous clients are refused; the intruder's commands are denied by the ACL.
-  MqttPeer anonymous(broker.port(), client("anon-" + prefix.substr(6)));
-  EXPECT_FALSE(anonymous.wait_connected(1s));
-  ClientOptions io = client("intruder-" + prefix.substr(6));
+  TestObserver anonymous(broker.port(), observer("anon-" + prefix.substr(6)));
+  EXPECT_FALSE(anonymous.connected(1s));
+  ObserverOptions io = observer("intruder-" + prefix.substr(6));
   io.auth.username = "intruder";
   io.auth.password = "guess";
-  MqttPeer intruder(broker.port(), io);
-  ASSERT_TRUE(intruder.wait_connected(kWait));
+  TestObserver intruder(broker.port(), io);
+  ASSERT_TRUE(intruder.connected(kWait));
   EXPECT_GE(intruder.publish(prefix + "/cmd/alarm/ack", R"({"alarm":"sensor/winder-speed","by":"intruder"})"), 0x80);
   EXPECT_GE(intruder.publish(prefix + "/cmd/alarm/shelve",
                              R"({"alarm":"sensor/winder-speed","duration_s":3600,"by":"intruder"})"),
@@ -149,18 +151,18 @@ TEST_F(SecurityTest, PasswordsAndAnAclLetOnlyTheOperatorCommand) {
   EXPECT_GE(intruder.publish(prefix + "/in/winder/speed", R"({"t0":1,"dt":0.05,"v":[0]})"), 0x80);
   EXPECT_GE(intruder.publish(alarm, R"({"active":false})"), 0x80);
   std::this_thread::sleep_for(700ms);
-  auto state = retained(broker.port(), alarm, 5s, user_auth("scada", "scada-secret"));
+  auto state = retained_payload(broker.port(), alarm, 5s, user_auth("scada", "scada-secret"));
   ASSERT_TRUE(state);
   EXPECT_FALSE(parse(*state).value("acked", true)) << *state;
   EXPECT_FALSE(parse(*state).value("shelved", true)) << *state;
   EXPECT_EQ(scada.count(prefix + "/event/command"), 0u);
 
   // The operator may.
-  ClientOptions oo = client("operator-" + prefix.substr(6));
+  ObserverOptions oo = observer("operator-" + prefix.substr(6));
   oo.auth.username = "operator";
   oo.auth.password = "op-secret";
-  MqttPeer op(broker.port(), oo);
-  ASSERT_TRUE(op.wait_connected(kWait));
+  TestObserver op(broker.port(), oo);
+  ASSERT_TRUE(op.connected(kWait));
   const int reason = op.publish(prefix + "/cmd/alarm/ack", R"({"alarm":"sensor/winder-speed","by":"operator"})");
   EXPECT_LT(reason, 0x80);
   EXPECT_GE(reason, 0);
@@ -169,7 +171,7 @@ TEST_F(SecurityTest, PasswordsAndAnAclLetOnlyTheOperatorCommand) {
     return m.topic == prefix + "/event/alarm" && j.value("cause", "") == "ack" && j["by"] == "operator";
   }, kWait)) << d.log();
   ASSERT_TRUE(eventually([&] {
-    state = retained(broker.port(), alarm, 2s, user_auth("scada", "scada-secret"));
+    state = retained_payload(broker.port(), alarm, 2s, user_auth("scada", "scada-secret"));
     return state && parse(*state).value("acked", false);
   }, kWait));
   EXPECT_EQ(parse(*state)["acked_by"], "operator");
@@ -188,9 +190,9 @@ TEST_F(SecurityTest, OversizePayloadsAreDroppedAndBadCommandsRefusedWithAReason)
   const std::string prefix = unique_prefix();
   DaemonProcess d({"--config", write_config(daemon_config(broker.port(), prefix, state_dir("state")), "c.json")},
                   dir_.file("daemon.log"));
-  ClientOptions oo = client("obs-" + prefix.substr(6));
+  ObserverOptions oo = observer("obs-" + prefix.substr(6));
   oo.subscribe = {prefix + "/event/#", prefix + "/estimate/health"};
-  MqttPeer obs(broker.port(), oo);
+  TestObserver obs(broker.port(), oo);
   ASSERT_TRUE(obs.wait_ready(kWait));
   const std::string alarm = prefix + "/alarm/sensor/winder-speed";
   ASSERT_TRUE(eventually([&] { return obs.count(prefix + "/event/alarm") >= 10; }, kWait)) << d.log();
@@ -245,7 +247,7 @@ TEST_F(SecurityTest, OversizePayloadsAreDroppedAndBadCommandsRefusedWithAReason)
     ++replies;
     const bool got = eventually([&] { return obs.count(prefix + "/event/command") >= replies; }, kWait);
     ASSERT_TRUE(got) << "no reply to " << b.command << " " << b.payload.substr(0, 80) << "\n" << d.log();
-    std::vector<MqttPeer::Message> all;
+    std::vector<TestObserver::Received> all;
     for (const auto& m : obs.received())
       if (m.topic == prefix + "/event/command") all.push_back(m);
     const json r = parse(all[replies - 1].payload);
@@ -261,7 +263,7 @@ TEST_F(SecurityTest, OversizePayloadsAreDroppedAndBadCommandsRefusedWithAReason)
   std::this_thread::sleep_for(500ms);
   EXPECT_EQ(obs.count(prefix + "/event/alarm"), events_before) << "a refused command made a transition";
   EXPECT_EQ(obs.count(prefix + "/event/command"), replies);
-  const auto state = retained(broker.port(), alarm, 5s);
+  const auto state = retained_payload(broker.port(), alarm, 5s);
   ASSERT_TRUE(state);
   EXPECT_EQ(parse(*state).value("state", ""), "unack_active") << *state;
   // Still up and publishing.

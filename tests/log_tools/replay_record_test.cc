@@ -79,7 +79,7 @@ int run(const std::string& cmd) {
 class LogTools : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!test::MosquittoBroker::available()) GTEST_SKIP() << "mosquitto not installed";
+    SKIP_WITHOUT_BROKER();
     std::string error;
     ASSERT_TRUE(broker_.start(&error)) << error;
   }

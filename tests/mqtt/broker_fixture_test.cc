@@ -36,6 +36,7 @@ TEST(MosquittoBrokerFixture, StartsRestartsOnTheSamePortAndCleansUp) {
 
 TEST(MosquittoBrokerFixture, PasswordAndAclFilesAreHonoured) {
   SKIP_WITHOUT_BROKER();
+  CATENARY_REQUIRE_PROGRAM("mosquitto_passwd");
   BrokerOptions opts;
   opts.allow_anonymous = false;
   opts.users = {{"alice", "pw-a"}};

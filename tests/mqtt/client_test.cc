@@ -177,6 +177,7 @@ TEST(MqttClientSession, MessagesPublishedWhileOfflineArriveAfterReconnect) {
 
 TEST(MqttClientAuth, PasswordFromFileAuthenticatesAndAclDenialIsReportedAsFailed) {
   SKIP_WITHOUT_BROKER();
+  CATENARY_REQUIRE_PROGRAM("mosquitto_passwd");
   BrokerOptions bo;
   bo.allow_anonymous = false;
   bo.users = {{"catenaryd", "hoist-pw"}};
@@ -211,6 +212,7 @@ TEST(MqttClientAuth, PasswordFromFileAuthenticatesAndAclDenialIsReportedAsFailed
 
 TEST(MqttClientAuth, WrongPasswordIsRefusedWithTheReasonAndRetried) {
   SKIP_WITHOUT_BROKER();
+  CATENARY_REQUIRE_PROGRAM("mosquitto_passwd");
   BrokerOptions bo;
   bo.allow_anonymous = false;
   bo.users = {{"catenaryd", "right"}};

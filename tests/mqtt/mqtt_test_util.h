@@ -26,12 +26,6 @@ using namespace std::chrono_literals;
 constexpr auto kConnectWait = 5s;
 constexpr auto kMessageWait = 5s;
 
-#define SKIP_WITHOUT_BROKER()                                              \
-  do {                                                                     \
-    if (!::catenary::test::MosquittoBroker::available())                   \
-      GTEST_SKIP() << "no mosquitto broker binary (set CATENARY_MOSQUITTO)"; \
-  } while (0)
-
 // Options for a client of the test broker: fast reconnects, no jitter, short timeouts.
 inline mqtt::Options client_options(int port, const std::string& client_id) {
   mqtt::Options o;

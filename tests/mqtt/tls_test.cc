@@ -13,6 +13,7 @@ class MqttTlsTest : public ::testing::Test {
  protected:
   void SetUp() override {
     SKIP_WITHOUT_BROKER();
+    CATENARY_REQUIRE_PROGRAM("openssl");
     std::string error;
     auto p = make_test_pki(pki_dir.path(), "site", &error);
     ASSERT_TRUE(p) << error;

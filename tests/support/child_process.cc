@@ -10,7 +10,7 @@
 #include <thread>
 #include <utility>
 
-#include "mosquitto_broker.h"  // eventually()
+#include "eventually.h"
 #include "text_file.h"
 
 extern char** environ;

@@ -2,8 +2,6 @@
 
 #include <arpa/inet.h>
 #include <fcntl.h>
-#include <mosquitto.h>
-#include <mqtt_protocol.h>
 #include <netinet/in.h>
 #include <poll.h>
 #include <signal.h>
@@ -52,24 +50,7 @@ pid_t spawn(const std::vector<std::string>& argv, const std::string& log_file) {
   return rc == 0 ? pid : -1;
 }
 
-struct LibInit {
-  LibInit() { mosquitto_lib_init(); }
-};
-void ensure_lib() { static LibInit init; }
-
 }  // namespace
-
-TempDir::TempDir(const std::string& prefix) {
-  std::string tmpl = (std::filesystem::temp_directory_path() / (prefix + "-XXXXXX")).string();
-  if (mkdtemp(tmpl.data()) == nullptr)
-    throw std::runtime_error("mkdtemp " + tmpl + ": " + std::strerror(errno));
-  path_ = tmpl;
-}
-
-TempDir::~TempDir() {
-  std::error_code ec;
-  std::filesystem::remove_all(path_, ec);
-}
 
 int run_command(const std::vector<std::string>& argv, const std::string& log_file) {
   const pid_t pid = spawn(argv, log_file);
@@ -291,146 +272,6 @@ void MosquittoBroker::thaw() {
 
 std::string MosquittoBroker::log() const {
   return read_text(dir_.file("mosquitto.log")) + read_text(dir_.file("stderr.log"));
-}
-
-// --- TestObserver -----------------------------------------------------------------------
-
-TestObserver::TestObserver(int port, std::string client_id, ObserverAuth auth) {
-  ensure_lib();
-  m_ = mosquitto_new(client_id.c_str(), true, this);
-  mosquitto_int_option(m_, MOSQ_OPT_PROTOCOL_VERSION, MQTT_PROTOCOL_V5);
-  if (!auth.username.empty())
-    mosquitto_username_pw_set(m_, auth.username.c_str(), auth.password.c_str());
-  if (!auth.ca_file.empty())
-    mosquitto_tls_set(m_, auth.ca_file.c_str(), nullptr,
-                      auth.cert_file.empty() ? nullptr : auth.cert_file.c_str(),
-                      auth.key_file.empty() ? nullptr : auth.key_file.c_str(), nullptr);
-  mosquitto_connect_v5_callback_set(
-      m_, [](mosquitto*, void* obj, int rc, int, const mosquitto_property*) {
-        auto* self = static_cast<TestObserver*>(obj);
-        std::lock_guard lock(self->mu_);
-        self->connected_ = rc == 0;
-        self->cv_.notify_all();
-      });
-  mosquitto_publish_v5_callback_set(
-      m_, [](mosquitto*, void* obj, int mid, int reason, const mosquitto_property*) {
-        auto* self = static_cast<TestObserver*>(obj);
-        std::lock_guard lock(self->mu_);
-        self->pub_reasons_.emplace_back(mid, reason);
-        self->cv_.notify_all();
-      });
-  mosquitto_subscribe_v5_callback_set(
-      m_, [](mosquitto*, void* obj, int mid, int, const int*, const mosquitto_property*) {
-        auto* self = static_cast<TestObserver*>(obj);
-        std::lock_guard lock(self->mu_);
-        self->suback_mids_.push_back(mid);
-        self->cv_.notify_all();
-      });
-  mosquitto_message_v5_callback_set(
-      m_, [](mosquitto*, void* obj, const mosquitto_message* msg, const mosquitto_property*) {
-        auto* self = static_cast<TestObserver*>(obj);
-        std::lock_guard lock(self->mu_);
-        self->received_.push_back(
-            {msg->topic,
-             std::string(static_cast<const char*>(msg->payload),
-                         static_cast<std::size_t>(msg->payloadlen)),
-             msg->qos, msg->retain});
-        self->cv_.notify_all();
-      });
-  mosquitto_connect_async(m_, "127.0.0.1", port, 10);
-  mosquitto_loop_start(m_);
-}
-
-TestObserver::~TestObserver() {
-  mosquitto_disconnect(m_);
-  mosquitto_loop_stop(m_, false);
-  mosquitto_destroy(m_);
-}
-
-bool TestObserver::connected(std::chrono::milliseconds timeout) {
-  std::unique_lock lock(mu_);
-  return cv_.wait_for(lock, timeout, [&] { return connected_; });
-}
-
-bool TestObserver::subscribe(const std::string& filter, int qos) {
-  if (!connected(std::chrono::seconds(5))) return false;
-  int mid = 0;
-  if (mosquitto_subscribe_v5(m_, &mid, filter.c_str(), qos, 0, nullptr) != MOSQ_ERR_SUCCESS)
-    return false;
-  std::unique_lock lock(mu_);
-  return cv_.wait_for(lock, std::chrono::seconds(5), [&] {
-    for (int s : suback_mids_)
-      if (s == mid) return true;
-    return false;
-  });
-}
-
-int TestObserver::publish(const std::string& topic, const std::string& payload, int qos,
-                          bool retain) {
-  if (!connected(std::chrono::seconds(5))) return -1;
-  int mid = 0;
-  if (mosquitto_publish_v5(m_, &mid, topic.c_str(), static_cast<int>(payload.size()),
-                           payload.data(), qos, retain, nullptr) != MOSQ_ERR_SUCCESS)
-    return -1;
-  std::unique_lock lock(mu_);
-  int reason = -1;
-  cv_.wait_for(lock, std::chrono::seconds(5), [&] {
-    for (auto [m, r] : pub_reasons_)
-      if (m == mid) {
-        reason = r;
-        return true;
-      }
-    return false;
-  });
-  return reason;
-}
-
-std::optional<TestObserver::Received> TestObserver::wait_for(
-    const std::function<bool(const Received&)>& pred, std::chrono::milliseconds timeout) {
-  std::unique_lock lock(mu_);
-  std::optional<Received> found;
-  cv_.wait_for(lock, timeout, [&] {
-    for (const auto& r : received_)
-      if (pred(r)) {
-        found = r;
-        return true;
-      }
-    return false;
-  });
-  return found;
-}
-
-std::optional<TestObserver::Received> TestObserver::wait_for_topic(
-    const std::string& topic, std::chrono::milliseconds timeout) {
-  return wait_for([&](const Received& r) { return r.topic == topic; }, timeout);
-}
-
-std::vector<TestObserver::Received> TestObserver::received() const {
-  std::lock_guard lock(mu_);
-  return received_;
-}
-
-std::optional<std::string> retained_payload(int port, const std::string& topic,
-                                            std::chrono::milliseconds timeout,
-                                            const ObserverAuth& auth) {
-  static int counter = 0;
-  TestObserver o(port, "retained-probe-" + std::to_string(getpid()) + "-" +
-                           std::to_string(++counter),
-                 auth);
-  if (!o.subscribe(topic, 1)) return std::nullopt;
-  auto r = o.wait_for([&](const TestObserver::Received& m) { return m.topic == topic && m.retain; },
-                      timeout);
-  if (!r) return std::nullopt;
-  return r->payload;
-}
-
-bool eventually(const std::function<bool()>& pred, std::chrono::milliseconds timeout) {
-  const auto deadline = Clock::now() + timeout;
-  while (!pred()) {
-    if (Clock::now() >= deadline) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return true;
 }
 
 }  // namespace catenary::test

@@ -1,5 +1,6 @@
-// Test support: a real mosquitto broker on a loopback port, a throw-away PKI, and a small
-// independent MQTT observer (plain libmosquitto, not the code under test).
+// Test support: a real mosquitto broker on a loopback port and a throw-away PKI. The observer
+// (mqtt_observer.h), the temporary directory (temp_dir.h) and the skip-or-fail rule for a
+// missing broker (require.h) come with it.
 #pragma once
 
 #include <sys/types.h>
@@ -15,23 +16,12 @@
 #include <utility>
 #include <vector>
 
-struct mosquitto;
+#include "eventually.h"
+#include "mqtt_observer.h"
+#include "require.h"
+#include "temp_dir.h"
 
 namespace catenary::test {
-
-// A unique temporary directory, removed with everything in it by the destructor.
-class TempDir {
- public:
-  explicit TempDir(const std::string& prefix = "catenary-test");
-  ~TempDir();
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::string& path() const { return path_; }
-  std::string file(const std::string& name) const { return path_ + "/" + name; }
-
- private:
-  std::string path_;
-};
 
 // Runs argv[0] (found on PATH) with its output to `log_file`; returns the exit status
 // (-1 when it could not be started or was killed).
@@ -113,56 +103,9 @@ class MosquittoBroker {
   bool config_written_ = false;
 };
 
-// How the observer authenticates; all optional.
-struct ObserverAuth {
-  std::string username, password;
-  std::string ca_file, cert_file, key_file;
-};
-
-// A minimal subscriber / publisher on plain libmosquitto with loop_start: it does not
-// reconnect, so create it after the broker is (back) up.
-class TestObserver {
- public:
-  struct Received {
-    std::string topic, payload;
-    int qos;
-    bool retain;
-  };
-  TestObserver(int port, std::string client_id, ObserverAuth auth = {});
-  ~TestObserver();
-  TestObserver(const TestObserver&) = delete;
-  TestObserver& operator=(const TestObserver&) = delete;
-
-  bool connected(std::chrono::milliseconds timeout);
-  // Subscribes and waits for the SUBACK (bounded).
-  bool subscribe(const std::string& filter, int qos = 1);
-  // Publishes and, for QoS>0, waits for the acknowledgement; the MQTT 5 reason code or -1.
-  int publish(const std::string& topic, const std::string& payload, int qos = 1,
-              bool retain = false);
-  // Waits until a message satisfying `pred` has been received; returns it.
-  std::optional<Received> wait_for(const std::function<bool(const Received&)>& pred,
-                                   std::chrono::milliseconds timeout);
-  std::optional<Received> wait_for_topic(const std::string& topic,
-                                         std::chrono::milliseconds timeout);
-  std::vector<Received> received() const;
-
- private:
-  mosquitto* m_ = nullptr;
-  mutable std::mutex mu_;
-  std::condition_variable cv_;
-  bool connected_ = false;
-  std::vector<int> acked_mids_;
-  std::vector<int> suback_mids_;
-  std::vector<std::pair<int, int>> pub_reasons_;
-  std::vector<Received> received_;
-};
-
-// The retained message on `topic` now (subscribes with a fresh observer), or nullopt.
-std::optional<std::string> retained_payload(int port, const std::string& topic,
-                                            std::chrono::milliseconds timeout,
-                                            const ObserverAuth& auth = {});
-
-// Polls `pred` every 10 ms until it is true or `timeout` passes.
-bool eventually(const std::function<bool()>& pred, std::chrono::milliseconds timeout);
-
 }  // namespace catenary::test
+
+// Skips the test without a broker binary; fails it under CI=true (require.h).
+#define SKIP_WITHOUT_BROKER()                                                            \
+  CATENARY_REQUIRE(::catenary::test::MosquittoBroker::available(),                       \
+                   "the mosquitto broker (apt-get install mosquitto, or set CATENARY_MOSQUITTO)")
