@@ -13,8 +13,10 @@ add_library(catenary_mqtt
   network_thread.cc
   options.cc
   password_file.cc
+  progress.cc
   rate_limited_log.cc
-  tcp_probe.cc
+  resolver.cc
+  socket_state.cc
   topic.cc)
 add_library(catenary::mqtt ALIAS catenary_mqtt)
 target_include_directories(catenary_mqtt PUBLIC

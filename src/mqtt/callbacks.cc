@@ -1,8 +1,24 @@
 // What libmosquitto calls back: on the network thread, under the library's callback mutex.
 // Each copies what it needs and returns; the owner's handlers run from here.
+#include <mqtt_protocol.h>
+
 #include "client_impl.h"
 
 namespace catenary::mqtt {
+
+namespace {
+
+// MQTT 5 SUBSCRIBE options: the retain handling in bits 4-5 (the QoS is passed on its own).
+int subscribe_options(RetainHandling h) {
+  switch (h) {
+    case RetainHandling::kSendIfNew: return MQTT_SUB_OPT_SEND_RETAIN_NEW;
+    case RetainHandling::kDoNotSend: return MQTT_SUB_OPT_SEND_RETAIN_NEVER;
+    case RetainHandling::kSendOnSubscribe: break;
+  }
+  return MQTT_SUB_OPT_SEND_RETAIN_ALWAYS;
+}
+
+}  // namespace
 
 void MqttClient::Impl::on_connect(int rc, int flags) {
   if (rc != 0) {
@@ -11,10 +27,10 @@ void MqttClient::Impl::on_connect(int rc, int flags) {
   }
   const bool session_present = (flags & 1) != 0;
   connected = true;
-  conn.connack();
+  conn.connack(Clock::now());
   counters.connects++;
   disconnect_reason = 0;
-  logger->info("MQTT {}: connected as {} (session {})", endpoint, opts.client_id,
+  logger->info("MQTT {}: connected as {} (session {})", where(), opts.client_id,
                session_present ? "resumed" : "new");
   if (opts.tls.insecure_skip_verify)
     logger->warn("MQTT {}: connected WITHOUT TLS certificate verification "
@@ -23,9 +39,14 @@ void MqttClient::Impl::on_connect(int rc, int flags) {
   // No session at the broker (or our first connection: a resumed session from an earlier
   // run may hold other subscriptions than this configuration): subscribe to everything.
   if (!session_present || !subscribed_once) {
+    pending_subscriptions.clear();
     for (const Subscription& s : opts.subscriptions) {
-      const int src = mosquitto_subscribe_v5(m, nullptr, s.filter.c_str(), s.qos, 0, nullptr);
-      if (src != MOSQ_ERR_SUCCESS)
+      int mid = 0;
+      const int src = mosquitto_subscribe_v5(m, &mid, s.filter.c_str(), s.qos,
+                                             subscribe_options(s.retain_handling), nullptr);
+      if (src == MOSQ_ERR_SUCCESS)
+        pending_subscriptions[mid] = s;
+      else
         logger->error("MQTT {}: cannot subscribe to {}: {}", endpoint, s.filter,
                       mosquitto_strerror(src));
     }
@@ -43,10 +64,28 @@ void MqttClient::Impl::on_connect(int rc, int flags) {
       logger->error("MQTT {}: cannot publish the online status: {}", endpoint,
                     mosquitto_strerror(prc));
   }
-  // A new outage after this connection is reported at once, not as a repeat.
-  rate_limited.forget_prefix("connect: ");
-  rate_limited.forget_prefix("lost: ");
   if (handlers.on_connected) handlers.on_connected(session_present);
+}
+
+// One SUBSCRIBE carries one filter (on_connect), so the SUBACK has one reason code.
+void MqttClient::Impl::on_subscribe(int mid, int count, const int* reasons) {
+  const auto it = pending_subscriptions.find(mid);
+  if (it == pending_subscriptions.end()) return;
+  const Subscription s = it->second;
+  pending_subscriptions.erase(it);
+  SubscribeResult r{s.filter, count > 0 && reasons ? reasons[0] : MQTT_RC_UNSPECIFIED};
+  if (!r.granted()) {
+    counters.subscriptions_refused++;
+    logger->error("MQTT {}: the broker refused the subscription to {}: {} (reason {}); no "
+                  "message on it will arrive",
+                  where(), s.filter, mosquitto_reason_string(r.reason_code), r.reason_code);
+  } else if (r.reason_code < s.qos) {
+    logger->warn("MQTT {}: subscribed to {} with QoS {} (asked for {})", where(), s.filter,
+                 r.reason_code, s.qos);
+  } else {
+    logger->debug("MQTT {}: subscribed to {} (QoS {})", where(), s.filter, r.reason_code);
+  }
+  if (handlers.on_subscribed) handlers.on_subscribed(r);
 }
 
 void MqttClient::Impl::on_disconnect(int rc) {
@@ -105,17 +144,26 @@ void MqttClient::Impl::on_message(const mosquitto_message& msg) {
     handlers.on_message(std::move(out));
     return;
   }
+  // Both bounds: a count for many small messages, bytes (topic and payload) for large ones.
+  const std::size_t bytes = out.topic.size() + out.payload.size();
+  std::string full;
   {
     std::lock_guard lock(inbox_mu);
-    if (inbox.size() < opts.inbox_capacity) {
+    if (inbox.size() >= opts.inbox_capacity) {
+      full = "inbox full (inbox_capacity " + std::to_string(opts.inbox_capacity) + ")";
+    } else if (inbox_bytes + bytes > opts.inbox_max_bytes) {
+      full = "inbox full (inbox_max_bytes " + std::to_string(opts.inbox_max_bytes) + ": " +
+             std::to_string(inbox_bytes) + " bytes waiting)";
+    } else {
       inbox.push_back(std::move(out));
+      inbox_bytes += bytes;
       counters.messages_in++;
       inbox_cv.notify_one();
       return;
     }
   }
   counters.dropped_inbox_full++;
-  drop("inbox", "inbox full (inbox_capacity " + std::to_string(opts.inbox_capacity) + ")");
+  drop("inbox", std::move(full));
 }
 
 void MqttClient::Impl::on_log(int level, const char* text) {

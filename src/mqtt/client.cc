@@ -94,15 +94,16 @@ std::optional<Message> MqttClient::pop_message(std::chrono::milliseconds timeout
     return std::nullopt;
   Message m = std::move(impl_->inbox.front());
   impl_->inbox.pop_front();
+  impl_->inbox_bytes -= m.topic.size() + m.payload.size();
   return m;
 }
 
 bool MqttClient::connected() const { return impl_->connected.load(); }
 
-std::uint64_t MqttClient::progress() const { return impl_->progress.load(); }
+std::uint64_t MqttClient::progress() const { return impl_->progress.value(Clock::now()); }
 
 std::chrono::steady_clock::time_point MqttClient::last_progress() const {
-  return Clock::time_point(Clock::duration(impl_->last_progress.load()));
+  return impl_->progress.last(Clock::now());
 }
 
 Stats MqttClient::stats() const {
@@ -118,6 +119,10 @@ Stats MqttClient::stats() const {
   s.publish_failures = c.publish_failures;
   s.dropped_oversize = c.dropped_oversize;
   s.dropped_inbox_full = c.dropped_inbox_full;
+  s.subscriptions_refused = c.subscriptions_refused;
+  s.attempts_in_outage = impl_->attempts_in_outage;
+  if (const Clock::rep next = impl_->next_attempt; next != Impl::kNoAttempt)
+    s.next_attempt = Clock::time_point(Clock::duration(next));
   return s;
 }
 

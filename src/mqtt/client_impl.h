@@ -9,15 +9,20 @@
 #include <atomic>
 #include <condition_variable>
 #include <deque>
+#include <limits>
+#include <map>
 #include <mutex>
 #include <set>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "catenary/mqtt/client.h"
 #include "connection.h"
 #include "error_text.h"
+#include "progress.h"
 #include "rate_limited_log.h"
+#include "resolver.h"
 
 namespace catenary::mqtt {
 
@@ -32,6 +37,7 @@ struct MqttClient::Impl {
   Handlers handlers;
   std::shared_ptr<spdlog::logger> logger;
   std::string endpoint;  // "host:port" for messages
+  bool host_is_numeric = false;
 
   // The library handle: created in start(), destroyed with the client.
   mosquitto* m = nullptr;
@@ -50,13 +56,20 @@ struct MqttClient::Impl {
   std::atomic<bool> connected{false};
   std::atomic<int> refused_reason{-1};  // CONNACK reason code of a refused connect
   std::atomic<int> disconnect_reason{0};
-  std::atomic<std::uint64_t> progress{0};
-  std::atomic<Clock::rep> last_progress{Clock::now().time_since_epoch().count()};
+  detail::Progress progress{Clock::now()};
+  // Copies of the Connection's state for stats().
+  static constexpr Clock::rep kNoAttempt = std::numeric_limits<Clock::rep>::min();
+  std::atomic<std::uint64_t> attempts_in_outage{0};
+  std::atomic<Clock::rep> next_attempt{kNoAttempt};
 
   // Network thread only.
   detail::Connection conn;
-  bool connect_called = false;  // mosquitto_connect_bind_v5 has run once
+  detail::Resolver resolver{detail::default_resolve_function()};
+  std::string address;         // of the current or last attempt
+  std::string last_failure;    // why the last attempt or connection failed
+  std::string logged_failure;  // the last reason logged at warning level
   bool subscribed_once = false;
+  std::map<int, Subscription> pending_subscriptions;  // SUBSCRIBE mid -> its subscription
   std::set<int> internal_mids;  // status messages: not reported to on_delivered
   int offline_mid = -1;
   bool offline_done = false;   // the broker answered the offline status
@@ -66,13 +79,14 @@ struct MqttClient::Impl {
   struct Counters {
     std::atomic<std::uint64_t> connect_attempts{0}, connects{0}, connect_failures{0},
         disconnects{0}, messages_in{0}, messages_out{0}, delivered{0}, publish_failures{0},
-        dropped_oversize{0}, dropped_inbox_full{0};
+        dropped_oversize{0}, dropped_inbox_full{0}, subscriptions_refused{0};
   } counters;
 
   // Inbox.
   std::mutex inbox_mu;
   std::condition_variable inbox_cv;
   std::deque<Message> inbox;
+  std::size_t inbox_bytes = 0;  // topic and payload bytes of the messages in the inbox
 
   // Logging.
   detail::RateLimitedLog rate_limited;
@@ -81,25 +95,29 @@ struct MqttClient::Impl {
 
   // handle_setup.cc: the handle with every option, the callbacks registered.
   bool setup_handle(std::string* error);
+  bool store_connect_properties(std::string* error);
   void register_callbacks();
 
   // network_thread.cc
   void run();
-  bool begin_attempt(std::string* why);
+  void begin_attempt(Clock::time_point now);
+  void continue_resolving();
+  void connect_to(const std::vector<std::string>& addresses);
+  void loop_once();
   void failed(const std::string& why);
+  void report_outage(Clock::time_point now);
+  void publish_state();
   void shutdown(Phase phase);
+  std::string where() const;  // "host:port", with the address connected to when it differs
 
   // callbacks.cc: on the network thread, under the library's callback mutex.
   void on_connect(int rc, int flags);
   void on_disconnect(int rc);
   void on_publish(int mid, int reason);
+  void on_subscribe(int mid, int count, const int* reasons);
   void on_message(const mosquitto_message& msg);
   void on_log(int level, const char* text);
 
-  void bump_progress() {
-    progress.fetch_add(1, std::memory_order_relaxed);
-    last_progress.store(Clock::now().time_since_epoch().count(), std::memory_order_relaxed);
-  }
   std::string take_lib_error() {
     std::lock_guard lock(lib_error_mu);
     std::string e;

@@ -32,6 +32,8 @@ MqttClient::Impl::Impl(Options o, Handlers h, std::shared_ptr<spdlog::logger> l)
       handlers(std::move(h)),
       logger(l ? std::move(l) : spdlog::default_logger()),
       conn(seeded(opts.backoff, opts.client_id), std::chrono::seconds(opts.connect_timeout_s),
+           std::chrono::duration_cast<Clock::duration>(
+               std::chrono::duration<double>(opts.stable_connection_s)),
            Clock::now()) {}
 
 bool MqttClient::Impl::setup_handle(std::string* error) {
@@ -43,6 +45,7 @@ bool MqttClient::Impl::setup_handle(std::string* error) {
   };
   detail::ensure_library();
   endpoint = opts.host + ":" + std::to_string(opts.port);
+  host_is_numeric = detail::numeric_address(opts.host).has_value();
 
   // clean_session=false is clean_start=false under MQTT 5: resume the session if any.
   m = mosquitto_new(opts.client_id.c_str(), false, this);
@@ -87,8 +90,34 @@ bool MqttClient::Impl::setup_handle(std::string* error) {
       return fail("will: " + mosq_error_text(rc, errno));
     }
   }
+  if (!store_connect_properties(error)) return false;
   register_callbacks();
   return true;
+}
+
+// mosquitto_connect_bind_v5 is the only call that takes CONNECT properties, and it blocks in
+// the TCP connect (minutes to a silent host). It stores the properties before it checks its
+// other arguments, and the asynchronous connects that follow send the stored ones (lib/
+// connect.c, the same from 2.0.11 to 2.0.18). Called with a keepalive below the library's
+// minimum of 5 it stores them and returns MOSQ_ERR_INVAL at once, touching no socket; every
+// attempt is then a non-blocking mosquitto_connect_bind_async. Should a library version stop
+// doing so, the persistent-session and maximum-packet-size tests fail.
+bool MqttClient::Impl::store_connect_properties(std::string* error) {
+  constexpr int kInvalidKeepalive = 1;
+  mosquitto_property* props = nullptr;
+  if (opts.session_expiry_s > 0)
+    mosquitto_property_add_int32(&props, MQTT_PROP_SESSION_EXPIRY_INTERVAL, opts.session_expiry_s);
+  // The broker sends no packet larger than this (it drops such a PUBLISH and logs it).
+  mosquitto_property_add_int32(&props, MQTT_PROP_MAXIMUM_PACKET_SIZE,
+                               static_cast<std::uint32_t>(opts.max_packet_bytes()));
+  const int rc = mosquitto_connect_bind_v5(m, opts.host.c_str(), opts.port, kInvalidKeepalive,
+                                           nullptr, props);
+  mosquitto_property_free_all(&props);
+  if (rc == MOSQ_ERR_INVAL) return true;
+  if (error)
+    *error = "the library did not take the CONNECT properties (session_expiry_s, "
+             "max_payload_bytes): " + detail::mosq_error_text(rc, errno);
+  return false;
 }
 
 void MqttClient::Impl::register_callbacks() {
@@ -107,6 +136,10 @@ void MqttClient::Impl::register_callbacks() {
   mosquitto_message_v5_callback_set(
       m, [](mosquitto*, void* obj, const mosquitto_message* msg, const mosquitto_property*) {
         impl_of(obj)->on_message(*msg);
+      });
+  mosquitto_subscribe_v5_callback_set(
+      m, [](mosquitto*, void* obj, int mid, int count, const int* reasons, const mosquitto_property*) {
+        impl_of(obj)->on_subscribe(mid, count, reasons);
       });
   mosquitto_log_callback_set(m, [](mosquitto*, void* obj, int level, const char* text) {
     impl_of(obj)->on_log(level, text);

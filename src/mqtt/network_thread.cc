@@ -1,132 +1,205 @@
-// The network thread: the loop over libmosquitto, the attempts and their failures, the clean
-// shutdown. The phases and the backoff are kept by detail::Connection (connection.h).
+// The network thread: the loop over libmosquitto, the attempts (name lookup on the resolver's
+// thread, then a non-blocking connect), their failures, the outage log and the clean shutdown.
+// The phases, the backoff and the outage are kept by detail::Connection (connection.h).
 #include <mqtt_protocol.h>
 
 #include <cerrno>
 
 #include "client_impl.h"
-#include "tcp_probe.h"
+#include "socket_state.h"
 
 namespace catenary::mqtt {
 
 namespace {
 // How long stop() waits for the DISCONNECT to be written.
 constexpr auto kDisconnectFlush = std::chrono::milliseconds(500);
+
+double seconds(std::chrono::steady_clock::duration d) {
+  return std::chrono::duration<double>(d).count();
+}
 }  // namespace
 
-// Phases: kIdle (backing off, no socket), kConnecting (an attempt is under way: TCP/TLS/CONNECT
-// sent, no CONNACK yet), kConnected. Every library error, of any kind (TLS, EPROTO, DNS,
-// keepalive, refused), takes the same path: back to kIdle with a capped backoff, then
-// mosquitto_reconnect_async(). This is what loop_forever() does not do.
+// Phases: kIdle (backing off, no socket), kResolving (the name is being looked up on the
+// resolver's thread), kConnecting (TCP/TLS/CONNECT under way, no CONNACK yet), kConnected.
+// Every library error, of any kind (TLS, EPROTO, DNS, keepalive, refused), takes the same
+// path: back to kIdle with a capped backoff, then a new attempt. This is what loop_forever()
+// does not do.
 void MqttClient::Impl::run() {
   const auto loop_timeout = std::chrono::milliseconds(opts.loop_timeout_ms);
+  const auto outage_interval = std::chrono::seconds(opts.outage_log_interval_s);
+  bool was_stable = false;
 
   while (!stop_requested.load()) {
     const auto now = Clock::now();
-    if (conn.phase() == Phase::kIdle) {
-      if (conn.attempt_due(now)) {
-        std::string why;
-        refused_reason = -1;
-        take_lib_error();
-        conn.begin_attempt(now);
-        if (begin_attempt(&why)) {
-          // The CONNACK wait starts once the library call returned (the first one includes
-          // the bounded probe).
-          conn.attempt_handed_over(Clock::now());
-        } else if (!stop_requested.load()) {
-          failed(why);
-        }
-      } else {
-        std::unique_lock lock(wake_mu);
-        wake_cv.wait_until(lock, std::min(conn.next_attempt(), now + loop_timeout),
-                           [this] { return stop_requested.load(); });
-      }
-    } else {
-      errno = 0;
-      const int rc = mosquitto_loop(m, opts.loop_timeout_ms, 1);
-      const int err = errno;
-      const int refused = refused_reason.load();
-      if (refused >= 0) {
-        failed("the broker refused the connection: " +
-               std::string(mosquitto_reason_string(refused)) + " (reason " +
-               std::to_string(refused) + ")");
-      } else if (rc != MOSQ_ERR_SUCCESS) {
-        failed(describe(rc, err));
-      } else if (conn.phase() == Phase::kConnecting) {
-        std::string dead;
-        if (connected.load()) {
-          conn.established();
-        } else if (!(dead = detail::dead_socket_reason(mosquitto_socket(m))).empty()) {
-          failed(dead);
-        } else if (conn.attempt_timed_out(Clock::now())) {
-          const std::string lib = take_lib_error();
-          failed("no CONNACK within connect_timeout_s " + std::to_string(opts.connect_timeout_s) +
-                 " s" + (lib.empty() ? std::string() : " (" + lib + ")"));
-        }
-      } else if (!connected.load()) {
-        const int reason = disconnect_reason.load();
-        failed("the broker closed the connection: " +
-               std::string(mosquitto_reason_string(reason)) + " (reason " +
-               std::to_string(reason) + ")");
-      }
+    conn.tick(now);
+    if (conn.in_outage() == was_stable) {
+      was_stable = !conn.in_outage();
+      // A loss after a stable connection is reported at once, not as a repeat; while the
+      // connection flaps, its losses stay rate-limited.
+      if (was_stable) rate_limited.forget_prefix("lost: ");
     }
-    bump_progress();
+    if (conn.outage_report_due(now, outage_interval)) report_outage(now);
+    publish_state();
+    switch (conn.phase()) {
+      case Phase::kIdle:
+        if (conn.attempt_due(now)) {
+          begin_attempt(now);
+        } else {
+          std::unique_lock lock(wake_mu);
+          wake_cv.wait_until(lock, std::min(conn.next_attempt(), now + loop_timeout),
+                             [this] { return stop_requested.load(); });
+        }
+        break;
+      case Phase::kResolving:
+        continue_resolving();
+        break;
+      case Phase::kConnecting:
+      case Phase::kConnected:
+        loop_once();
+        break;
+    }
+    progress.bump(Clock::now());
   }
   shutdown(conn.phase());
-  bump_progress();
+  progress.bump(Clock::now());
 }
 
-bool MqttClient::Impl::begin_attempt(std::string* why) {
+void MqttClient::Impl::begin_attempt(Clock::time_point now) {
   counters.connect_attempts++;
-  int rc;
+  refused_reason = -1;
+  disconnect_reason = 0;
+  take_lib_error();
+  conn.begin_attempt(now);
+  // A numeric address needs no lookup; a name is looked up on the resolver's thread while
+  // this one goes on iterating (a silent name server must not stop the watchdog's progress).
+  if (const auto numeric = detail::numeric_address(opts.host)) {
+    connect_to({*numeric});
+    return;
+  }
+  resolver.start(opts.host, opts.port);
+  continue_resolving();
+}
+
+void MqttClient::Impl::continue_resolving() {
+  auto r = resolver.wait(std::chrono::milliseconds(opts.loop_timeout_ms));
+  if (!r) {
+    if (conn.attempt_timed_out(Clock::now()))
+      failed("cannot resolve " + opts.host + ": no answer within connect_timeout_s " +
+             std::to_string(opts.connect_timeout_s) + " s");
+    return;
+  }
+  if (r->addresses.empty()) {
+    failed("cannot resolve " + opts.host + ": " + r->error);
+    return;
+  }
+  connect_to(r->addresses);
+}
+
+void MqttClient::Impl::connect_to(const std::vector<std::string>& addresses) {
+  // Consecutive failures walk through the addresses of a name with several.
+  const std::string& found =
+      addresses[static_cast<std::size_t>(conn.attempts_in_outage() - 1) % addresses.size()];
+  // Plain TCP connects to the address found, so the library looks nothing up. TLS needs the
+  // name itself (libmosquitto checks the certificate against it and sends it as SNI), and the
+  // library then resolves it again on this thread, right after the resolver answered: that
+  // call is bounded by connect_timeout_s for the watchdog (Progress).
+  const bool by_name = opts.tls.enabled && !host_is_numeric;
+  address = by_name ? opts.host : found;  // by name: the library picks the address
   errno = 0;
-  if (!connect_called) {
-    // mosquitto_connect_bind_v5 is the only call that takes CONNECT properties (the session
-    // expiry); the library keeps them for every later reconnect (checked on 2.0.11 by the
-    // persistent-session test). It blocks in the TCP connect, which to a silent host lasts
-    // minutes: a bounded, stop-aware probe first makes sure the host answers.
-    if (!detail::tcp_probe(opts.host, opts.port, std::chrono::seconds(opts.connect_timeout_s),
-                           std::chrono::milliseconds(opts.loop_timeout_ms), stop_requested,
-                           [this] { bump_progress(); }, why))
-      return false;
-    mosquitto_property* props = nullptr;
-    if (opts.session_expiry_s > 0)
-      mosquitto_property_add_int32(&props, MQTT_PROP_SESSION_EXPIRY_INTERVAL,
-                                   opts.session_expiry_s);
-    rc = mosquitto_connect_bind_v5(m, opts.host.c_str(), opts.port, opts.keepalive_s, nullptr,
-                                   props);
-    const int err = errno;
-    mosquitto_property_free_all(&props);
-    connect_called = true;
-    if (rc != MOSQ_ERR_SUCCESS) {
-      *why = describe(rc, err);
-      return false;
-    }
-    return true;
-  }
-  rc = mosquitto_reconnect_async(m);
+  if (by_name)
+    progress.enter_bounded_call(Clock::now(), std::chrono::seconds(opts.connect_timeout_s));
+  // Non-blocking: the TCP connect goes on in the loop (the CONNECT properties were stored by
+  // setup_handle()).
+  const int rc =
+      mosquitto_connect_bind_async(m, address.c_str(), opts.port, opts.keepalive_s, nullptr);
+  const int err = errno;
+  if (by_name) progress.leave_bounded_call(Clock::now());
   if (rc != MOSQ_ERR_SUCCESS) {
-    *why = describe(rc, errno);
-    return false;
+    failed(describe(rc, err));
+    return;
   }
-  return true;
+  conn.resolved(Clock::now());
+}
+
+void MqttClient::Impl::loop_once() {
+  errno = 0;
+  const int rc = mosquitto_loop(m, opts.loop_timeout_ms, 1);
+  const int err = errno;
+  const int refused = refused_reason.load();
+  if (refused >= 0) {
+    failed("the broker refused the connection: " + std::string(mosquitto_reason_string(refused)) +
+           " (reason " + std::to_string(refused) + ")");
+  } else if (rc != MOSQ_ERR_SUCCESS) {
+    // A DISCONNECT from the broker (reason >= 0x80: session taken over, not authorized...)
+    // says more than the socket error that follows it.
+    const int reason = disconnect_reason.load();
+    failed(reason >= 0x80 ? "the broker closed the connection: " +
+                                std::string(mosquitto_reason_string(reason)) + " (reason " +
+                                std::to_string(reason) + ")"
+                          : describe(rc, err));
+  } else if (conn.phase() == Phase::kConnecting) {
+    std::string dead;
+    if (connected.load()) {
+      conn.established();
+    } else if (!(dead = detail::dead_socket_reason(mosquitto_socket(m))).empty()) {
+      failed(dead);
+    } else if (conn.attempt_timed_out(Clock::now())) {
+      const std::string lib = take_lib_error();
+      failed("no CONNACK within connect_timeout_s " + std::to_string(opts.connect_timeout_s) +
+             " s" + (lib.empty() ? std::string() : " (" + lib + ")"));
+    }
+  } else if (!connected.load()) {
+    const int reason = disconnect_reason.load();
+    failed("the broker closed the connection: " + std::string(mosquitto_reason_string(reason)) +
+           " (reason " + std::to_string(reason) + ")");
+  }
+}
+
+std::string MqttClient::Impl::where() const {
+  return address.empty() || address == opts.host ? endpoint : endpoint + " (" + address + ")";
 }
 
 void MqttClient::Impl::failed(const std::string& why) {
-  const detail::Connection::Failure f = conn.fail(Clock::now());
+  const auto now = Clock::now();
+  const detail::Connection::Failure f = conn.fail(now);
   connected = false;
+  last_failure = why;
+  publish_state();
   if (f.was_connected) {
     counters.disconnects++;
+    conn.outage_reported(now);
     rate_limited.log(*logger, spdlog::level::warn, "lost: " + why,
                      fmt::format("MQTT {}: connection lost: {}; reconnecting in {:.1f} s",
-                                 endpoint, why, f.delay_s));
+                                 where(), why, f.delay_s));
     if (handlers.on_disconnected) handlers.on_disconnected(disconnect_reason.load());
-  } else {
-    counters.connect_failures++;
-    rate_limited.log(*logger, spdlog::level::warn, "connect: " + why,
-                     fmt::format("MQTT {}: cannot connect: {}; retrying in {:.1f} s", endpoint,
-                                 why, f.delay_s));
+    return;
   }
+  counters.connect_failures++;
+  // The first failure of an outage, and any new reason, at once; the same reason again only
+  // in the outage line (report_outage), at most every outage_log_interval_s.
+  const std::string text = fmt::format("MQTT {}: cannot connect: {}; retrying in {:.1f} s",
+                                       where(), why, f.delay_s);
+  if (f.first_of_outage || why != logged_failure) {
+    logger->warn("{}", text);
+    logged_failure = why;
+    conn.outage_reported(now);
+  } else {
+    logger->debug("{}", text);
+  }
+}
+
+void MqttClient::Impl::report_outage(Clock::time_point now) {
+  const double next_s = std::max(0.0, seconds(conn.next_attempt() - now));
+  logger->warn("MQTT {}: not connected for {:.0f} s, {} attempts; last error: {}; next attempt "
+               "in {:.1f} s",
+               where(), seconds(now - conn.outage_since()), conn.attempts_in_outage(),
+               last_failure, next_s);
+}
+
+void MqttClient::Impl::publish_state() {
+  attempts_in_outage = conn.attempts_in_outage();
+  next_attempt = conn.phase() == Phase::kIdle ? conn.next_attempt().time_since_epoch().count()
+                                              : kNoAttempt;
 }
 
 // On the network thread, after the loop: the "offline" status, then a clean DISCONNECT.

@@ -86,9 +86,28 @@ bool Options::validate(std::string* error) const {
     const std::string name = "subscriptions[" + std::to_string(i) + "]";
     check_topic_filter(name + ".filter", subscriptions[i].filter, p);
     range((name + ".qos").c_str(), subscriptions[i].qos, 0, 2);
+    range((name + ".retain_handling").c_str(), static_cast<int>(subscriptions[i].retain_handling),
+          0, 2);
   }
+  // MQTT's largest packet: a remaining length of at most 268435455 bytes (4-byte varint).
+  constexpr std::size_t kMaxPacketBytes = 268435455;
   if (max_payload_bytes == 0) p.push_back("max_payload_bytes: must be > 0");
+  if (packet_overhead_bytes < 16 || packet_overhead_bytes > (1u << 20))
+    p.push_back("packet_overhead_bytes: must be in 16..1048576, found " +
+                std::to_string(packet_overhead_bytes));
+  else if (max_payload_bytes > kMaxPacketBytes - packet_overhead_bytes)
+    p.push_back("max_payload_bytes: with packet_overhead_bytes " +
+                std::to_string(packet_overhead_bytes) + " must be at most " +
+                std::to_string(kMaxPacketBytes - packet_overhead_bytes) +
+                " (the MQTT packet limit), found " + std::to_string(max_payload_bytes));
   if (inbox_capacity == 0) p.push_back("inbox_capacity: must be > 0");
+  if (inbox_max_bytes < max_payload_bytes)
+    p.push_back("inbox_max_bytes: must be at least max_payload_bytes (" +
+                std::to_string(max_payload_bytes) + "), found " + std::to_string(inbox_max_bytes));
+  if (!(stable_connection_s >= 0 && stable_connection_s <= 3600))
+    p.push_back("stable_connection_s: must be in [0, 3600], found " +
+                std::to_string(stable_connection_s));
+  range("outage_log_interval_s", outage_log_interval_s, 1, 86400);
   range("loop_timeout_ms", loop_timeout_ms, 1, 10000);
   range("stop_timeout_ms", stop_timeout_ms, 0, 60000);
   if (p.empty()) return true;

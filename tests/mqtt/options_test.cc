@@ -111,6 +111,34 @@ TEST(MqttOptions, BackoffBoundsAreChecked) {
   EXPECT_NE(e.find("backoff.jitter:"), std::string::npos) << e;
 }
 
+TEST(MqttOptions, PacketAndInboxBoundsAreChecked) {
+  Options o = valid();
+  EXPECT_EQ(o.max_packet_bytes(), (1u << 20) + 4096u);
+  o.packet_overhead_bytes = 8;
+  o.inbox_max_bytes = 1000;  // below max_payload_bytes: a largest message could never enter
+  o.stable_connection_s = -1;
+  o.outage_log_interval_s = 0;
+  o.subscriptions[0].retain_handling = static_cast<RetainHandling>(3);
+  const std::string e = problems(o);
+  EXPECT_NE(e.find("packet_overhead_bytes: must be in 16..1048576, found 8"), std::string::npos) << e;
+  EXPECT_NE(e.find("inbox_max_bytes: must be at least max_payload_bytes (1048576), found 1000"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("stable_connection_s: must be in [0, 3600]"), std::string::npos) << e;
+  EXPECT_NE(e.find("outage_log_interval_s: must be in 1..86400, found 0"), std::string::npos) << e;
+  EXPECT_NE(e.find("subscriptions[0].retain_handling: must be in 0..2, found 3"), std::string::npos) << e;
+}
+
+TEST(MqttOptions, MaximumPacketSizeStaysWithinMqttsLimit) {
+  Options o = valid();
+  o.max_payload_bytes = 268435455;  // MQTT's largest remaining length
+  o.inbox_max_bytes = o.max_payload_bytes;
+  const std::string e = problems(o);
+  EXPECT_NE(e.find("max_payload_bytes: with packet_overhead_bytes 4096 must be at most 268431359"),
+            std::string::npos)
+      << e;
+}
+
 TEST(MqttClientLifecycle, StartWithInvalidOptionsFailsWithTheMessage) {
   Options o = valid();
   o.port = 70000;

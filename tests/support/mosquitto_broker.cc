@@ -131,6 +131,11 @@ std::optional<TestPki> make_test_pki(const std::string& dir, const std::string& 
 
 bool MosquittoBroker::available() { return access(binary().c_str(), X_OK) == 0; }
 
+std::string MosquittoBroker::dynamic_security_plugin() {
+  const char* env = std::getenv("CATENARY_MOSQUITTO_DYNSEC");
+  return env && *env ? env : "/usr/lib/x86_64-linux-gnu/mosquitto_dynamic_security.so";
+}
+
 MosquittoBroker::MosquittoBroker(BrokerOptions options)
     : options_(std::move(options)), dir_("catenary-broker"), port_(pick_free_port()) {}
 
@@ -167,6 +172,13 @@ bool MosquittoBroker::write_config(std::string* error) {
   if (!options_.acl.empty()) {
     if (!write_text(dir_.file("acl"), options_.acl)) return fail("cannot write the acl file");
     c << "acl_file " << dir_.file("acl") << "\n";
+  }
+  if (!options_.dynamic_security.empty()) {
+    // Written once: the plugin saves its state into the file.
+    if (!config_written_ && !write_text(dir_.file("dynsec.json"), options_.dynamic_security))
+      return fail("cannot write the dynamic security file");
+    c << "plugin " << dynamic_security_plugin() << "\n";
+    c << "plugin_opt_config_file " << dir_.file("dynsec.json") << "\n";
   }
   if (options_.tls) {
     c << "cafile " << options_.tls->ca_file << "\n";

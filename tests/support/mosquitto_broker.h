@@ -53,6 +53,10 @@ struct BrokerOptions {
     bool require_certificate = false;
   };
   std::optional<Tls> tls;
+  // The dynamic security plugin's JSON (clients, groups, roles, defaultACLAccess,
+  // anonymousGroup); empty: not loaded. Unlike acl_file, whose rules mosquitto 2.0 never
+  // applies to a SUBSCRIBE, it can refuse a subscription (SUBACK 0x87).
+  std::string dynamic_security;
   bool persistence = false;   // sessions survive a stop() + start() (saved on SIGTERM)
   std::string extra_config;   // appended verbatim, e.g. "message_size_limit 100\n"
 };
@@ -64,6 +68,8 @@ class MosquittoBroker {
   static constexpr const char* kDefaultBinary = "/usr/sbin/mosquitto";
   // The binary: $CATENARY_MOSQUITTO, else kDefaultBinary. False if it is not there.
   static bool available();
+  // The dynamic security plugin: $CATENARY_MOSQUITTO_DYNSEC, else Debian's path.
+  static std::string dynamic_security_plugin();
 
   explicit MosquittoBroker(BrokerOptions options = {});
   ~MosquittoBroker();

@@ -50,7 +50,10 @@ int main(int argc, char** argv) {
     return kExitUsage;
   }
   for (const auto& f : filters) options->subscriptions.push_back({f, 1});
+  // A long backlog while the disk is slow is kept rather than dropped: up to a million
+  // messages or 1 GiB.
   options->inbox_capacity = 1000000;
+  options->inbox_max_bytes = std::size_t{1} << 30;
 
   std::ofstream out(out_file, std::ios::binary | std::ios::app);
   if (!out) {

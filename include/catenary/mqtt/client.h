@@ -42,9 +42,20 @@ struct Will {
   std::uint32_t delay_s = 0;  // MQTT 5 will delay: a reconnect within it cancels the will
 };
 
+// Which retained messages the broker sends when a subscription is made (MQTT 5 "Retain
+// Handling", bits 4-5 of the subscription options).
+enum class RetainHandling {
+  kSendOnSubscribe = 0,  // those matching the filter, at every SUBSCRIBE (MQTT's default)
+  kSendIfNew = 1,        // only when the subscription did not exist yet at the broker
+  // Never: for command filters, where a retained command must not be carried out again on
+  // every connection.
+  kDoNotSend = 2,
+};
+
 struct Subscription {
   std::string filter;  // topic filter, wildcards allowed
   int qos = 1;
+  RetainHandling retain_handling = RetainHandling::kSendOnSubscribe;
 };
 
 struct Options {
@@ -65,9 +76,27 @@ struct Options {
   int max_inflight = 20;                  // outgoing QoS>0 messages in flight, 1..65535
   std::vector<Subscription> subscriptions;
   std::size_t max_payload_bytes = 1 << 20;  // larger incoming payloads are dropped, counted
+  // Sent as the MQTT 5 Maximum Packet Size on CONNECT: max_packet_bytes() =
+  // max_payload_bytes + packet_overhead_bytes (fixed header, topic, properties). The broker
+  // does not send a larger PUBLISH at all (it drops it and logs it), so the client never reads
+  // a packet into memory only to drop it; payloads just over max_payload_bytes still come and
+  // are dropped and counted here.
+  std::size_t packet_overhead_bytes = 4096;
   std::size_t inbox_capacity = 10000;       // messages waiting for pop_message()
+  std::size_t inbox_max_bytes = 64u << 20;  // ... and their topic and payload bytes
+  // The backoff starts again from backoff.min_s only after a connection has stayed up this
+  // long, not at its CONNACK: a connection the broker drops at once (two clients with this
+  // client id taking the session from each other, an ACL or quota that disconnects) is backed
+  // off like a failed attempt. 0: at the CONNACK.
+  double stable_connection_s = 10;
+  // While it cannot connect: a line with the attempts, the last error and the next attempt,
+  // at most this often (the first failure and each new reason are logged at once).
+  int outage_log_interval_s = 30;
   int loop_timeout_ms = 100;                // one network-loop iteration waits at most this
   int stop_timeout_ms = 2000;               // stop() waits this long for "offline" acked
+
+  // The Maximum Packet Size the client announces (see packet_overhead_bytes).
+  std::size_t max_packet_bytes() const { return max_payload_bytes + packet_overhead_bytes; }
 
   // True when every option is usable; otherwise false and `error` lists one problem per
   // line, each naming the option ("port: must be in 1..65535, found 0").
@@ -79,6 +108,9 @@ struct Message {
   std::string topic;
   std::string payload;
   int qos = 0;
+  // True for a retained message the broker sends because of a new subscription; false for
+  // every message forwarded live, even one published with retain (MQTT 5, retain as
+  // published off).
   bool retain = false;
   std::chrono::system_clock::time_point received;  // for recorded logs
 };
@@ -88,6 +120,15 @@ struct Dropped {
   std::string topic;
   std::size_t payload_bytes = 0;
   std::string reason;  // "payload of 2000 bytes exceeds max_payload_bytes 100", "inbox full"
+};
+
+// The broker's answer (SUBACK) to the subscription of one configured filter.
+struct SubscribeResult {
+  std::string filter;
+  // MQTT 5 SUBACK reason code: 0, 1 or 2 the QoS granted; >= 0x80 refused: 0x87 not authorized
+  // (the broker's ACL), 0x8F topic filter invalid, 0x97 quota exceeded, ...
+  int reason_code = 0;
+  bool granted() const { return reason_code < 0x80; }
 };
 
 // The outcome of publish(). A QoS>0 message that is accepted (kSent or kQueued) is kept by
@@ -115,7 +156,13 @@ struct Stats {
   std::uint64_t delivered = 0;       // acknowledged with success
   std::uint64_t publish_failures = 0;  // acknowledged with a reason code >= 0x80
   std::uint64_t dropped_oversize = 0;
-  std::uint64_t dropped_inbox_full = 0;
+  std::uint64_t dropped_inbox_full = 0;    // beyond inbox_capacity or inbox_max_bytes
+  std::uint64_t subscriptions_refused = 0;  // SUBACK reason codes >= 0x80
+  // While it is not connected (for systemd's STATUS=): the attempts since the connection was
+  // last up for stable_connection_s (or since start), 0 once it is; and when the next attempt
+  // starts, nullopt while one is under way or the connection is up.
+  std::uint64_t attempts_in_outage = 0;
+  std::optional<std::chrono::steady_clock::time_point> next_attempt;
 };
 
 // Called on the network thread. Each must return quickly; each may call publish(), none
@@ -130,6 +177,10 @@ struct Handlers {
   // When set, receives every accepted message instead of the inbox (pop_message()).
   std::function<void(Message&&)> on_message;
   std::function<void(const Dropped&)> on_dropped;
+  // The broker granted or refused a configured subscription (after each connection on which
+  // the client subscribes, see on_connected). A refusal is also logged as an error and
+  // counted (Stats::subscriptions_refused): nothing will arrive on that filter.
+  std::function<void(const SubscribeResult&)> on_subscribed;
 };
 
 class MqttClient {
@@ -158,8 +209,9 @@ class MqttClient {
   std::optional<Message> pop_message(std::chrono::milliseconds timeout);
 
   bool connected() const;
-  // Bumped each time the network thread completes one iteration (a loop call or a slice
-  // of a backoff wait): the daemon pings the systemd watchdog only while this moves.
+  // Bumped each time the network thread completes one iteration (a loop call, a slice of a
+  // backoff wait or of a name lookup), and with the clock during a bounded library call (at
+  // most connect_timeout_s): the daemon pings the systemd watchdog only while this moves.
   std::uint64_t progress() const;
   std::chrono::steady_clock::time_point last_progress() const;
   Stats stats() const;

@@ -1,0 +1,23 @@
+#include "socket_state.h"
+
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <sys/socket.h>
+
+#include "error_text.h"
+
+namespace catenary::mqtt::detail {
+
+std::string dead_socket_reason(int fd) {
+  if (fd < 0) return {};
+  int err = 0;
+  socklen_t len = sizeof err;
+  if (getsockopt(fd, SOL_SOCKET, SO_ERROR, &err, &len) == 0 && err != 0) return errno_text(err);
+  tcp_info info{};
+  len = sizeof info;
+  if (getsockopt(fd, IPPROTO_TCP, TCP_INFO, &info, &len) == 0 && info.tcpi_state == TCP_CLOSE)
+    return "connection refused or reset";
+  return {};
+}
+
+}  // namespace catenary::mqtt::detail

@@ -1,0 +1,14 @@
+// The state of the socket libmosquitto connects with (internal to catenary_mqtt).
+#pragma once
+
+#include <string>
+
+namespace catenary::mqtt::detail {
+
+// Why the socket `fd` of a pending attempt is dead, or empty while it lives (or fd < 0).
+// libmosquitto 2.0.11 does not notice a refused connect while its TLS handshake is pending
+// (SSL_connect keeps reporting SSL_ERROR_SYSCALL, taken as "try again"): without this the
+// attempt would sit until connect_timeout_s.
+std::string dead_socket_reason(int fd);
+
+}  // namespace catenary::mqtt::detail
