@@ -225,7 +225,7 @@ TEST_F(BrokerFaultTest, DaemonSigkilledMidStreamRestartsWithItsStatesAndReplaysT
     const auto states = retained_states(broker.port(), prefix_);
     EXPECT_EQ(states.size(), kAlarmCount);
     EXPECT_GE(max_event_id(states), seen_before);
-    const auto status = retained_payload(broker.port(), prefix_ + "/status", 5s);
+    const auto status = retained(broker.port(), prefix_ + "/status", 5s);
     ASSERT_TRUE(status);
     EXPECT_EQ(parse(*status).value("state", ""), "online");
     std::this_thread::sleep_for(1s);

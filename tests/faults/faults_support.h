@@ -219,6 +219,22 @@ inline std::map<std::string, json> retained_states(int port, const std::string& 
   return out;
 }
 
+// The first message on `topic` within `timeout` - the retained one, or a live one published
+// meanwhile (unlike retained_payload(), which takes only a retained message) - or nullopt.
+inline std::optional<std::string> retained(int port, const std::string& topic, std::chrono::milliseconds timeout,
+                                           const ObserverAuth& auth = {}) {
+  static std::atomic<int> n{0};
+  ObserverOptions o;
+  o.client_id = "retained-" + std::to_string(getpid()) + "-" + std::to_string(++n);
+  o.subscribe = {topic};
+  o.auth = auth;
+  TestObserver peer(port, o);
+  if (!peer.wait_ready(timeout)) return std::nullopt;
+  const auto m = peer.wait_for_topic(topic, timeout);
+  if (!m) return std::nullopt;
+  return m->payload;
+}
+
 inline std::uint64_t max_event_id(const std::map<std::string, json>& states) {
   std::uint64_t max_id = 0;
   for (const auto& [topic, j] : states)

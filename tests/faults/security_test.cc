@@ -62,10 +62,10 @@ TEST_F(SecurityTest, TlsWithClientCertificatesConnectsAndAWrongCaNeverDoes) {
   ic["broker"]["tls"]["insecure_skip_verify"] = true;
   DaemonProcess i({"--config", write_config(ic, "insecure.json")}, dir_.file("insecure.log"));
 
-  const auto status = retained_payload(broker.port(), good + "/status", kWait, auth);
+  const auto status = retained(broker.port(), good + "/status", kWait, auth);
   ASSERT_TRUE(status) << d.log() << broker.log();
   EXPECT_EQ(parse(*status).value("state", ""), "online");
-  EXPECT_TRUE(retained_payload(broker.port(), good + "/alarm/sensor/winder-speed", kWait, auth));
+  EXPECT_TRUE(retained(broker.port(), good + "/alarm/sensor/winder-speed", kWait, auth));
 
   // The wrong CA: never connects, keeps retrying, says why.
   EXPECT_TRUE(w.log_contains("certificate verify failed", kWait)) << w.log();
@@ -79,8 +79,8 @@ TEST_F(SecurityTest, TlsWithClientCertificatesConnectsAndAWrongCaNeverDoes) {
     EXPECT_TRUE(p->running());
     EXPECT_EQ(p->count_in_log("connected as"), 0u) << p->log();
   }
-  EXPECT_FALSE(retained_payload(broker.port(), wrong_ca + "/status", 500ms, auth));
-  EXPECT_FALSE(retained_payload(broker.port(), no_cert + "/status", 500ms, auth));
+  EXPECT_FALSE(retained(broker.port(), wrong_ca + "/status", 500ms, auth));
+  EXPECT_FALSE(retained(broker.port(), no_cert + "/status", 500ms, auth));
   // A plain-TCP client gets nowhere on the TLS listener.
   TestObserver plain(broker.port(), observer("plain-" + good.substr(6)));
   EXPECT_FALSE(plain.connected(1s));
@@ -151,7 +151,7 @@ TEST_F(SecurityTest, PasswordsAndAnAclLetOnlyTheOperatorCommand) {
   EXPECT_GE(intruder.publish(prefix + "/in/winder/speed", R"({"t0":1,"dt":0.05,"v":[0]})"), 0x80);
   EXPECT_GE(intruder.publish(alarm, R"({"active":false})"), 0x80);
   std::this_thread::sleep_for(700ms);
-  auto state = retained_payload(broker.port(), alarm, 5s, user_auth("scada", "scada-secret"));
+  auto state = retained(broker.port(), alarm, 5s, user_auth("scada", "scada-secret"));
   ASSERT_TRUE(state);
   EXPECT_FALSE(parse(*state).value("acked", true)) << *state;
   EXPECT_FALSE(parse(*state).value("shelved", true)) << *state;
@@ -171,7 +171,7 @@ TEST_F(SecurityTest, PasswordsAndAnAclLetOnlyTheOperatorCommand) {
     return m.topic == prefix + "/event/alarm" && j.value("cause", "") == "ack" && j["by"] == "operator";
   }, kWait)) << d.log();
   ASSERT_TRUE(eventually([&] {
-    state = retained_payload(broker.port(), alarm, 2s, user_auth("scada", "scada-secret"));
+    state = retained(broker.port(), alarm, 2s, user_auth("scada", "scada-secret"));
     return state && parse(*state).value("acked", false);
   }, kWait));
   EXPECT_EQ(parse(*state)["acked_by"], "operator");
@@ -200,9 +200,16 @@ TEST_F(SecurityTest, OversizePayloadsAreDroppedAndBadCommandsRefusedWithAReason)
   const std::size_t events_before = obs.count(prefix + "/event/alarm");
 
   // An oversize sensor payload (the default cap is 256 KiB) is dropped before parsing and
-  // counted; the daemon stays up.
-  ASSERT_EQ(obs.publish(prefix + "/in/winder/speed", std::string(300 * 1024, '[')), 0);
+  // counted; the daemon stays up. 1 KiB over the cap is within the client's announced
+  // Maximum Packet Size (cap + 4096 bytes of topic and headers), so the broker sends it and
+  // the client drops it; 300 KiB the broker does not send at all (docs/mqtt.md).
+  ASSERT_EQ(obs.publish(prefix + "/in/winder/speed", std::string(256 * 1024 + 1024, '[')), 0);
   EXPECT_TRUE(d.log_contains("dropped by the client (oversize or inbox full) 1", kWait)) << d.log();
+  ASSERT_EQ(obs.publish(prefix + "/in/winder/speed", std::string(300 * 1024, '[')), 0);
+  EXPECT_TRUE(eventually([&] { return broker.log().find("Dropping too large outgoing PUBLISH") != std::string::npos; },
+                         kWait))
+      << broker.log();
+  EXPECT_TRUE(d.running());
 
   struct Bad {
     std::string command, payload, reason;  // reason: a part of the expected reason
@@ -258,12 +265,12 @@ TEST_F(SecurityTest, OversizePayloadsAreDroppedAndBadCommandsRefusedWithAReason)
     std::cout << "[ refused  ] " << b.command << " " << b.payload.substr(0, 50) << " -> " << r["reason"] << "\n";
   }
   // A command over the client's payload cap is dropped like a sensor payload.
-  ASSERT_EQ(obs.publish(prefix + "/cmd/alarm/ack", std::string(300 * 1024, '{')), 0);
+  ASSERT_EQ(obs.publish(prefix + "/cmd/alarm/ack", std::string(256 * 1024 + 1024, '{')), 0);
   EXPECT_TRUE(d.log_contains("dropped by the client (oversize or inbox full)", kWait));
   std::this_thread::sleep_for(500ms);
   EXPECT_EQ(obs.count(prefix + "/event/alarm"), events_before) << "a refused command made a transition";
   EXPECT_EQ(obs.count(prefix + "/event/command"), replies);
-  const auto state = retained_payload(broker.port(), alarm, 5s);
+  const auto state = retained(broker.port(), alarm, 5s);
   ASSERT_TRUE(state);
   EXPECT_EQ(parse(*state).value("state", ""), "unack_active") << *state;
   // Still up and publishing.
