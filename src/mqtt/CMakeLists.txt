@@ -4,9 +4,20 @@ find_package(spdlog REQUIRED)
 
 add_library(catenary_mqtt
   backoff.cc
+  callbacks.cc
   client.cc
+  connection.cc
+  error_text.cc
+  handle_setup.cc
   library.cc
-  password_file.cc)
+  network_thread.cc
+  options.cc
+  password_file.cc
+  progress.cc
+  rate_limited_log.cc
+  resolver.cc
+  socket_state.cc
+  topic.cc)
 add_library(catenary::mqtt ALIAS catenary_mqtt)
 target_include_directories(catenary_mqtt PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)

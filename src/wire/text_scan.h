@@ -1,5 +1,5 @@
 // Cheap checks of JSON text before it reaches the (recursive) parser. Private to
-// catenary_ingest_json.
+// the wire format.
 #pragma once
 
 #include <string_view>

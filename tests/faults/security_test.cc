@@ -11,7 +11,9 @@ namespace {
 class SecurityTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!MosquittoBroker::available()) GTEST_SKIP() << "no mosquitto binary";
+    SKIP_WITHOUT_BROKER();
+    CATENARY_REQUIRE_PROGRAM("openssl");           // the test PKI
+    CATENARY_REQUIRE_PROGRAM("mosquitto_passwd");  // the broker's password file
   }
   std::string state_dir(const std::string& name) {
     std::filesystem::create_directories(dir_.file(name));
@@ -80,8 +82,8 @@ TEST_F(SecurityTest, TlsWithClientCertificatesConnectsAndAWrongCaNeverDoes) {
   EXPECT_FALSE(retained(broker.port(), wrong_ca + "/status", 500ms, auth));
   EXPECT_FALSE(retained(broker.port(), no_cert + "/status", 500ms, auth));
   // A plain-TCP client gets nowhere on the TLS listener.
-  MqttPeer plain(broker.port(), client("plain-" + good.substr(6)));
-  EXPECT_FALSE(plain.wait_connected(1s));
+  TestObserver plain(broker.port(), observer("plain-" + good.substr(6)));
+  EXPECT_FALSE(plain.connected(1s));
   for (auto* p : {&d, &w, &n, &i}) {
     p->signal(SIGTERM);
     EXPECT_EQ(p->wait(kWait), 0) << p->log();
@@ -122,11 +124,11 @@ TEST_F(SecurityTest, PasswordsAndAnAclLetOnlyTheOperatorCommand) {
   wc["broker"]["password_file"] = dir_.file("wrong.pw");
   DaemonProcess wrong({"--config", write_config(wc, "wrong.json")}, dir_.file("wrong.log"));
 
-  ClientOptions so = client("scada-" + prefix.substr(6));
+  ObserverOptions so = observer("scada-" + prefix.substr(6));
   so.subscribe = {prefix + "/#"};
   so.auth.username = "scada";
   so.auth.password = "scada-secret";
-  MqttPeer scada(broker.port(), so);
+  TestObserver scada(broker.port(), so);
   ASSERT_TRUE(scada.wait_ready(kWait));
   const std::string alarm = prefix + "/alarm/sensor/winder-speed";
   ASSERT_TRUE(scada.wait_for([&](const auto& m) { return m.topic == alarm && parse(m.payload).value("active", false); },
@@ -134,13 +136,13 @@ TEST_F(SecurityTest, PasswordsAndAnAclLetOnlyTheOperatorCommand) {
       << d.log() << broker.log();
 
   // Anonymous clients are refused; the intruder's commands are denied by the ACL.
-  MqttPeer anonymous(broker.port(), client("anon-" + prefix.substr(6)));
-  EXPECT_FALSE(anonymous.wait_connected(1s));
-  ClientOptions io = client("intruder-" + prefix.substr(6));
+  TestObserver anonymous(broker.port(), observer("anon-" + prefix.substr(6)));
+  EXPECT_FALSE(anonymous.connected(1s));
+  ObserverOptions io = observer("intruder-" + prefix.substr(6));
   io.auth.username = "intruder";
   io.auth.password = "guess";
-  MqttPeer intruder(broker.port(), io);
-  ASSERT_TRUE(intruder.wait_connected(kWait));
+  TestObserver intruder(broker.port(), io);
+  ASSERT_TRUE(intruder.connected(kWait));
   EXPECT_GE(intruder.publish(prefix + "/cmd/alarm/ack", R"({"alarm":"sensor/winder-speed","by":"intruder"})"), 0x80);
   EXPECT_GE(intruder.publish(prefix + "/cmd/alarm/shelve",
                              R"({"alarm":"sensor/winder-speed","duration_s":3600,"by":"intruder"})"),
@@ -156,11 +158,11 @@ TEST_F(SecurityTest, PasswordsAndAnAclLetOnlyTheOperatorCommand) {
   EXPECT_EQ(scada.count(prefix + "/event/command"), 0u);
 
   // The operator may.
-  ClientOptions oo = client("operator-" + prefix.substr(6));
+  ObserverOptions oo = observer("operator-" + prefix.substr(6));
   oo.auth.username = "operator";
   oo.auth.password = "op-secret";
-  MqttPeer op(broker.port(), oo);
-  ASSERT_TRUE(op.wait_connected(kWait));
+  TestObserver op(broker.port(), oo);
+  ASSERT_TRUE(op.connected(kWait));
   const int reason = op.publish(prefix + "/cmd/alarm/ack", R"({"alarm":"sensor/winder-speed","by":"operator"})");
   EXPECT_LT(reason, 0x80);
   EXPECT_GE(reason, 0);
@@ -188,9 +190,9 @@ TEST_F(SecurityTest, OversizePayloadsAreDroppedAndBadCommandsRefusedWithAReason)
   const std::string prefix = unique_prefix();
   DaemonProcess d({"--config", write_config(daemon_config(broker.port(), prefix, state_dir("state")), "c.json")},
                   dir_.file("daemon.log"));
-  ClientOptions oo = client("obs-" + prefix.substr(6));
+  ObserverOptions oo = observer("obs-" + prefix.substr(6));
   oo.subscribe = {prefix + "/event/#", prefix + "/estimate/health"};
-  MqttPeer obs(broker.port(), oo);
+  TestObserver obs(broker.port(), oo);
   ASSERT_TRUE(obs.wait_ready(kWait));
   const std::string alarm = prefix + "/alarm/sensor/winder-speed";
   ASSERT_TRUE(eventually([&] { return obs.count(prefix + "/event/alarm") >= 10; }, kWait)) << d.log();
@@ -198,9 +200,16 @@ TEST_F(SecurityTest, OversizePayloadsAreDroppedAndBadCommandsRefusedWithAReason)
   const std::size_t events_before = obs.count(prefix + "/event/alarm");
 
   // An oversize sensor payload (the default cap is 256 KiB) is dropped before parsing and
-  // counted; the daemon stays up.
-  ASSERT_EQ(obs.publish(prefix + "/in/winder/speed", std::string(300 * 1024, '[')), 0);
+  // counted; the daemon stays up. 1 KiB over the cap is within the client's announced
+  // Maximum Packet Size (cap + 4096 bytes of topic and headers), so the broker sends it and
+  // the client drops it; 300 KiB the broker does not send at all (docs/mqtt.md).
+  ASSERT_EQ(obs.publish(prefix + "/in/winder/speed", std::string(256 * 1024 + 1024, '[')), 0);
   EXPECT_TRUE(d.log_contains("dropped by the client (oversize or inbox full) 1", kWait)) << d.log();
+  ASSERT_EQ(obs.publish(prefix + "/in/winder/speed", std::string(300 * 1024, '[')), 0);
+  EXPECT_TRUE(eventually([&] { return broker.log().find("Dropping too large outgoing PUBLISH") != std::string::npos; },
+                         kWait))
+      << broker.log();
+  EXPECT_TRUE(d.running());
 
   struct Bad {
     std::string command, payload, reason;  // reason: a part of the expected reason
@@ -245,7 +254,7 @@ TEST_F(SecurityTest, OversizePayloadsAreDroppedAndBadCommandsRefusedWithAReason)
     ++replies;
     const bool got = eventually([&] { return obs.count(prefix + "/event/command") >= replies; }, kWait);
     ASSERT_TRUE(got) << "no reply to " << b.command << " " << b.payload.substr(0, 80) << "\n" << d.log();
-    std::vector<MqttPeer::Message> all;
+    std::vector<TestObserver::Received> all;
     for (const auto& m : obs.received())
       if (m.topic == prefix + "/event/command") all.push_back(m);
     const json r = parse(all[replies - 1].payload);
@@ -256,7 +265,7 @@ TEST_F(SecurityTest, OversizePayloadsAreDroppedAndBadCommandsRefusedWithAReason)
     std::cout << "[ refused  ] " << b.command << " " << b.payload.substr(0, 50) << " -> " << r["reason"] << "\n";
   }
   // A command over the client's payload cap is dropped like a sensor payload.
-  ASSERT_EQ(obs.publish(prefix + "/cmd/alarm/ack", std::string(300 * 1024, '{')), 0);
+  ASSERT_EQ(obs.publish(prefix + "/cmd/alarm/ack", std::string(256 * 1024 + 1024, '{')), 0);
   EXPECT_TRUE(d.log_contains("dropped by the client (oversize or inbox full)", kWait));
   std::this_thread::sleep_for(500ms);
   EXPECT_EQ(obs.count(prefix + "/event/alarm"), events_before) << "a refused command made a transition";
@@ -299,7 +308,9 @@ TEST(SecuritySources, OnlyInsecureSkipVerifyTurnsTlsVerificationOff) {
     }
   }
   EXPECT_EQ(hits.size(), 2u) << "expected mosquitto_tls_opts_set and mosquitto_tls_insecure_set once each";
-  const std::string client = read_text((root / "src/mqtt/client.cc").string());
+  std::string client;  // the adapter's sources, in whichever of its files the warnings live
+  for (const auto& e : std::filesystem::directory_iterator(root / "src/mqtt"))
+    if (e.path().extension() == ".cc") client += read_text(e.path().string());
   EXPECT_NE(client.find("TLS certificate verification is DISABLED"), std::string::npos);
   EXPECT_NE(client.find("connected WITHOUT TLS certificate verification"), std::string::npos);
   // Nothing sets the option but the configuration reader and the daemon, which copies it
