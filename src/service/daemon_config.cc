@@ -292,6 +292,7 @@ std::optional<DaemonConfig> read_daemon_config(const nlohmann::json& doc, const 
   c.state_dir = resolve(base, top.string("state_dir", false).value_or("/var/lib/catenaryd"));
   c.log_level = top.choice("log_level", {"trace", "debug", "info", "warn", "error"}, false).value_or("info");
   c.event_clock = top.choice("clock", {"wall", "event"}, false).value_or("wall") == "event";
+  top.value("web");  // catenary-web's section (docs/web.md): read by catenary-web, tolerated here
   top.finish();
 
   // Cross-checks that need the whole configuration.
