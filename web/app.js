@@ -25,7 +25,8 @@ function withUnit(v, unit, digits = 2) {
 function timeText(t) {
   if (typeof t !== 'number' || !isFinite(t)) return '–';
   const d = new Date(t * 1000);
-  return d.toLocaleString(undefined, { hour12: false });
+  const today = new Date().toDateString() === d.toDateString();
+  return today ? d.toLocaleTimeString(undefined, { hour12: false }) : d.toLocaleString(undefined, { hour12: false });
 }
 function nowS() { return Date.now() / 1000 + S.serverOffsetS; }
 
@@ -182,6 +183,7 @@ function renderAlarms() {
       for (let c = 0; c < 9; ++c) tr.append(el('td'));
       tr.cells[3].className = 'num'; tr.cells[4].className = 'num'; tr.cells[2].className = 'sev';
       tr.cells[8].className = 'actions';
+      tr.cells[6].className = 'when';
     }
     if (tbody.rows[i] !== tr) tbody.insertBefore(tr, tbody.rows[i] || null);
     tr.className = `${a.state} sev-${a.severity}`;
@@ -202,7 +204,7 @@ function renderAlarms() {
     if (cells[8].dataset.sig !== sig) {
       cells[8].dataset.sig = sig;
       cells[8].replaceChildren();
-      const ack = el('button', { type: 'button', class: 'ack', text: 'Acknowledge' });
+      const ack = el('button', { type: 'button', class: 'ack', text: 'Ack', title: 'acknowledge' });
       ack.disabled = !commands || !(a.state === 'unack_active' || a.state === 'rtn_unack');
       ack.addEventListener('click', () => sendCommand('alarm/ack', key));
       const dur = el('select', { class: 'shelve-duration', 'aria-label': 'shelve for' });
@@ -309,15 +311,14 @@ function renderAmplitude() {
     const pts = c ? c.points.filter((p) => p.ok).map((p) => ({ x: p.b, y: p.max_amplitude_mm })) : [];
     const lo = a.range ? a.range[0] : (pts.length ? pts[0].x : 0.9);
     const hi = a.range ? a.range[1] : (pts.length ? pts[pts.length - 1].x : 1.1);
-    const ds = [{ label: 'model: max amplitude (mm)', data: pts, borderColor: COLORS[0], pointRadius: 2, showLine: true, borderWidth: 2 }];
+    const ds = [{ label: 'model max (mm)', data: pts, borderColor: COLORS[0], pointRadius: 2, showLine: true, borderWidth: 2 }];
     const lim = a.limits || {};
-    if (typeof lim.warning === 'number') ds.push(hline(`amplitude warning ${lim.warning} mm`, lim.warning, lo, hi, '#b26a00'));
-    if (typeof lim.alarm === 'number') ds.push(hline(`amplitude alarm ${lim.alarm} mm`, lim.alarm, lo, hi, '#c62828'));
+    if (typeof lim.warning === 'number') ds.push(hline(`warning ${lim.warning} mm`, lim.warning, lo, hi, '#b26a00'));
+    if (typeof lim.alarm === 'number') ds.push(hline(`alarm ${lim.alarm} mm`, lim.alarm, lo, hi, '#c62828'));
     if (typeof a.collision_limit_mm === 'number')
-      ds.push(hline(`collision limit with ${a.collision_neighbour}# (${a.collision_share_pct} % of ${fmt(hoist.clear_spacing_mm, 0)} mm)`,
-                    a.collision_limit_mm, lo, hi, '#6a1b9a', [2, 3]));
+      ds.push(hline(`collision ${fmt(a.collision_limit_mm, 0)} mm`, a.collision_limit_mm, lo, hi, '#6a1b9a', [2, 3]));
     if (a.prediction && typeof a.prediction.max_amplitude_mm === 'number')
-      ds.push({ label: "catenaryd's prediction (mm)", data: [{ x: a.prediction.imbalance_at_max, y: a.prediction.max_amplitude_mm }],
+      ds.push({ label: 'catenaryd (mm)', data: [{ x: a.prediction.imbalance_at_max, y: a.prediction.max_amplitude_mm }],
                 borderColor: '#000', backgroundColor: '#ffca28', pointRadius: 6, pointStyle: 'rectRot', showLine: false });
     const bands = [];
     if (a.band && isFinite(a.band[0])) bands.push({ from: a.band[0], to: a.band[1] });
@@ -325,8 +326,10 @@ function renderAmplitude() {
     if (c) {
       const max = pts.reduce((m, p) => (p.y > m.y ? p : m), { x: NaN, y: -1 });
       note.textContent = `catenary ${k}#: b = ${fmt(a.b_now, 3)}, band ${a.band ? fmt(a.band[0], 3) + '–' + fmt(a.band[1], 3) : '–'}; ` +
-        `curve max ${fmt(max.y, 1)} mm at b = ${fmt(max.x, 3)}${c.current ? '' : ' (state moved: recomputing)'}; ` +
-        `computed ${timeText(c.computed)} in ${fmt(c.took_s, 1)} s` + (c.ok ? '' : `; ${c.message}`);
+        `curve max ${fmt(max.y, 1)} mm at b = ${fmt(max.x, 3)}; computed ${timeText(c.computed)} in ${fmt(c.took_s, 1)} s` +
+        (c.current ? '' : ' for an earlier state') + (c.ok ? '' : `; ${c.message}`) +
+        (typeof a.collision_limit_mm === 'number' ? `; collision limit with ${a.collision_neighbour}#: ` +
+          `${a.collision_share_pct} % of ${fmt(hoist.clear_spacing_mm, 0)} mm less its prediction` : '');
     }
     chart(`amplitude-chart-${k}`, {
       type: 'scatter', data: { datasets: ds },

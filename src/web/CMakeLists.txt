@@ -35,4 +35,4 @@ target_compile_definitions(catenary_web PRIVATE
   CATENARY_WEB_STATIC_DIR="${CMAKE_INSTALL_PREFIX}/${CATENARY_WEB_STATIC_INSTALL_DIR}")
 target_compile_features(catenary_web PUBLIC cxx_std_20)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/web/ DESTINATION ${CATENARY_WEB_STATIC_INSTALL_DIR}
-        FILES_MATCHING PATTERN "*.html" PATTERN "*.js" PATTERN "*.css")
+        FILES_MATCHING PATTERN "*.html" PATTERN "*.js" PATTERN "*.css" PATTERN "*.svg")

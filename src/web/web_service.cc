@@ -185,6 +185,7 @@ bool WebService::Impl::load_files(std::string* error) {
       {"/", config.web.static_dir + "/index.html", "text/html; charset=utf-8"},
       {"/app.js", config.web.static_dir + "/app.js", "text/javascript; charset=utf-8"},
       {"/style.css", config.web.static_dir + "/style.css", "text/css; charset=utf-8"},
+      {"/favicon.svg", config.web.static_dir + "/favicon.svg", "image/svg+xml"},
       {"/chart.js/chart.min.js", config.web.chartjs_dir + "/chart.min.js", "text/javascript; charset=utf-8"},
   };
   for (const auto& [url, path, type] : list) {

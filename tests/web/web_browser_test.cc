@@ -66,11 +66,12 @@ class Collector {
     o.session_expiry_s = 0;
     o.subscriptions = {{kPrefix + "/estimate/modal/#", 0}, {kPrefix + "/alarm/#", 1}, {kPrefix + "/status", 1},
                        {kPrefix + "/event/#", 1}};
-    client_ = std::make_unique<mqtt::MqttClient>(
-        o, mqtt::Handlers{.on_message = [this](mqtt::Message&& m) {
-          std::lock_guard lock(mu_);
-          messages_.push_back(std::move(m));
-        }});
+    mqtt::Handlers handlers;
+    handlers.on_message = [this](mqtt::Message&& m) {
+      std::lock_guard lock(mu_);
+      messages_.push_back(std::move(m));
+    };
+    client_ = std::make_unique<mqtt::MqttClient>(o, handlers);
     started_ = client_->start(&error_);
   }
   bool started() const { return started_; }

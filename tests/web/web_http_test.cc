@@ -99,6 +99,7 @@ class WebHttp : public ::testing::Test {
 
 TEST_F(WebHttp, WithoutUsersThePageIsReadOnly) {
   start(false);
+  if (!client_) return;  // skipped, or failed to start
   auto page = client_->Get("/");
   ASSERT_TRUE(page);
   EXPECT_EQ(page->status, 200);
@@ -119,7 +120,7 @@ TEST_F(WebHttp, WithoutUsersThePageIsReadOnly) {
   const json s = parse(state->body);
   EXPECT_EQ(s["prefix"], kPrefix);
   EXPECT_EQ(s["hoist"]["ropes"], 4);
-  EXPECT_EQ(s["hoist"]["clear_spacing_mm"], 350.0);
+  EXPECT_NEAR(s["hoist"]["clear_spacing_mm"].get<double>(), 350.0, 1e-9);
 
   auto r = post("/api/login", {{"user", "anna"}, {"password", "x"}});
   ASSERT_TRUE(r);
@@ -135,6 +136,7 @@ TEST_F(WebHttp, WithoutUsersThePageIsReadOnly) {
 
 TEST_F(WebHttp, WrongPasswordIsRefusedAfterTheDelay) {
   start(true);
+  if (!client_) return;  // skipped, or failed to start
   for (const json& body : {json{{"user", "anna"}, {"password", "wrong"}}, json{{"user", "nobody"}, {"password", "x"}}}) {
     const auto t0 = Clock::now();
     auto r = post("/api/login", body);
@@ -165,6 +167,7 @@ TEST_F(WebHttp, WrongPasswordIsRefusedAfterTheDelay) {
 
 TEST_F(WebHttp, CommandsNeedASessionAndItsCsrfTokenAndCarryTheOperator) {
   start(true);
+  if (!client_) return;  // skipped, or failed to start
   TestObserver daemon(broker_.port(), "web-http-daemon-" + std::to_string(getpid()));
   ASSERT_TRUE(daemon.connected(10s));
   ASSERT_TRUE(daemon.subscribe(kPrefix + "/cmd/#"));
@@ -248,6 +251,7 @@ TEST_F(WebHttp, CommandsNeedASessionAndItsCsrfTokenAndCarryTheOperator) {
 
 TEST_F(WebHttp, PathsOutsideTheApiAndThePageFilesAre404) {
   start(false);
+  if (!client_) return;  // skipped, or failed to start
   for (const char* path : {"/etc/passwd", "/../../etc/passwd", "/%2e%2e/%2e%2e/etc/passwd", "/web/app.js",
                            "/app.js/..", "/index.htm", "/chart.js/../../../../etc/passwd", "/chart.js/chart.js",
                            "/api", "/api/", "/api/nope", "/api/alarm", "/api/state/x", "/.git/config",
@@ -271,6 +275,7 @@ TEST_F(WebHttp, PathsOutsideTheApiAndThePageFilesAre404) {
 
 TEST_F(WebHttp, OversizedAndMalformedRequestsGet4xxAndTheServiceGoesOn) {
   start(true);
+  if (!client_) return;  // skipped, or failed to start
   auto body_status = [&](const std::string& body, const std::string& type = "application/json") {
     auto r = client_->Post("/api/login", body, type.c_str());
     return r ? r->status : 0;
