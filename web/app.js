@@ -315,8 +315,10 @@ function renderAmplitude() {
     const lim = a.limits || {};
     if (typeof lim.warning === 'number') ds.push(hline(`warning ${lim.warning} mm`, lim.warning, lo, hi, '#b26a00'));
     if (typeof lim.alarm === 'number') ds.push(hline(`alarm ${lim.alarm} mm`, lim.alarm, lo, hi, '#c62828'));
+    // Below 0 the neighbour's prediction alone reaches the collision share: drawn at 0.
     if (typeof a.collision_limit_mm === 'number')
-      ds.push(hline(`collision ${fmt(a.collision_limit_mm, 0)} mm`, a.collision_limit_mm, lo, hi, '#6a1b9a', [2, 3]));
+      ds.push(hline(a.collision_limit_mm > 0 ? `collision ${fmt(a.collision_limit_mm, 0)} mm` : `collision: ${a.collision_neighbour}# alone`,
+                    Math.max(0, a.collision_limit_mm), lo, hi, '#6a1b9a', [2, 3]));
     if (a.prediction && typeof a.prediction.max_amplitude_mm === 'number')
       ds.push({ label: 'catenaryd (mm)', data: [{ x: a.prediction.imbalance_at_max, y: a.prediction.max_amplitude_mm }],
                 borderColor: '#000', backgroundColor: '#ffca28', pointRadius: 6, pointStyle: 'rectRot', showLine: false });
