@@ -5,8 +5,14 @@
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 find_package(spdlog REQUIRED)
 
+# The broker section -> the MQTT client's options (also used by catenary-web).
+add_library(catenary_broker_options broker_options.cc)
+add_library(catenary::broker_options ALIAS catenary_broker_options)
+target_include_directories(catenary_broker_options PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
+target_link_libraries(catenary_broker_options PUBLIC catenary::config catenary::mqtt PRIVATE catenary_warnings)
+target_compile_definitions(catenary_broker_options PRIVATE CATENARY_VERSION="${PROJECT_VERSION}")
+
 add_library(catenary_daemon
-  broker_options.cc
   daemon.cc
   journal_log.cc
   reload.cc
@@ -15,7 +21,8 @@ add_library(catenary_daemon
 add_library(catenary::daemon ALIAS catenary_daemon)
 target_include_directories(catenary_daemon PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
 target_link_libraries(catenary_daemon
-  PUBLIC catenary::service catenary::config catenary::mqtt catenary::alarm_store spdlog::spdlog Threads::Threads
+  PUBLIC catenary::service catenary::config catenary::broker_options catenary::mqtt catenary::alarm_store
+         spdlog::spdlog Threads::Threads
   PRIVATE PkgConfig::SYSTEMD catenary_warnings)
 target_compile_definitions(catenary_daemon PRIVATE CATENARY_VERSION="${PROJECT_VERSION}")
 target_compile_features(catenary_daemon PUBLIC cxx_std_20)

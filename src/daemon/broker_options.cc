@@ -42,10 +42,9 @@ std::string online_status_payload(double since_s) {
          "\",\"since\":" + std::to_string(static_cast<long long>(std::floor(since_s))) + "}";
 }
 
-bool complete_client_options(mqtt::Options& o, const config::BrokerConfig& b, const std::string& status_topic,
-                             const std::vector<std::string>& subscriptions, double now_s, std::string* error) {
-  if (!b.password_file.empty()) {
-    auto p = mqtt::read_password_file(b.password_file, error);
+bool load_password(mqtt::Options& o, const std::string& password_file, std::string* error) {
+  if (!password_file.empty()) {
+    auto p = mqtt::read_password_file(password_file, error);
     if (!p) return false;
     o.password = *p;
   } else if (!o.username.empty() && std::getenv("CREDENTIALS_DIRECTORY")) {
@@ -56,6 +55,12 @@ bool complete_client_options(mqtt::Options& o, const config::BrokerConfig& b, co
       o.password = *p;
     }
   }
+  return true;
+}
+
+bool complete_client_options(mqtt::Options& o, const config::BrokerConfig& b, const std::string& status_topic,
+                             const std::vector<std::string>& subscriptions, double now_s, std::string* error) {
+  if (!load_password(o, b.password_file, error)) return false;
   o.will = mqtt::Will{status_topic, offline_status_payload(), 1, true, 0};
   o.online_payload = online_status_payload(now_s);
   o.subscriptions.clear();

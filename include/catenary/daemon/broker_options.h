@@ -17,6 +17,11 @@ namespace catenary::daemon {
 // backoff, payload limit, TLS. No will, subscriptions or password yet.
 mqtt::Options client_options(const config::BrokerConfig& broker);
 
+// The password: from `password_file` when set; otherwise, when options.username is set and
+// systemd passed credentials, from the credential `mqtt-password`; otherwise none. False
+// with `error` when a file cannot be read.
+bool load_password(mqtt::Options& options, const std::string& password_file, std::string* error);
+
 // Adds what the file does not hold: the password (broker.password_file, or the systemd
 // credential `mqtt-password` when a username is configured and systemd passed credentials),
 // the status will and online payload on `status_topic`, and the subscriptions (QoS 1). False
