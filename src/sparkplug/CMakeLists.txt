@@ -14,6 +14,8 @@ target_link_libraries(catenary_sparkplug_proto PUBLIC protobuf::libprotobuf-lite
 set_target_properties(catenary_sparkplug_proto PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_library(catenary_sparkplug
+  edge_node.cc
+  metric_tree.cc
   payload.cc
   topic.cc)
 add_library(catenary::sparkplug ALIAS catenary_sparkplug)

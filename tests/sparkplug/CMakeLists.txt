@@ -3,10 +3,12 @@
 # or package fails those tests; elsewhere they are skipped with the reason.
 catenary_test(sparkplug_tests
   SOURCES
+    edge_node_test.cc
+    metric_tree_test.cc
     payload_test.cc
     topic_test.cc
     cross_check_test.cc
     node_tool.cc
-  LIBS catenary::sparkplug catenary_test_broker)
+  LIBS catenary::sparkplug catenary::alarm_store catenary_test_broker)
 target_compile_definitions(sparkplug_tests PRIVATE
   CATENARY_SPB_TOOL="${CMAKE_CURRENT_SOURCE_DIR}/spb.js")
