@@ -15,6 +15,7 @@ set_target_properties(catenary_sparkplug_proto PROPERTIES POSITION_INDEPENDENT_C
 
 add_library(catenary_sparkplug
   edge_node.cc
+  gateway_input.cc
   metric_tree.cc
   payload.cc
   topic.cc)

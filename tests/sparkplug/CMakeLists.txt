@@ -4,6 +4,7 @@
 catenary_test(sparkplug_tests
   SOURCES
     edge_node_test.cc
+    gateway_input_test.cc
     metric_tree_test.cc
     payload_test.cc
     topic_test.cc
