@@ -14,6 +14,7 @@ target_link_libraries(catenary_sparkplug_proto PUBLIC protobuf::libprotobuf-lite
 set_target_properties(catenary_sparkplug_proto PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_library(catenary_sparkplug
+  config.cc
   edge_node.cc
   gateway_input.cc
   metric_tree.cc

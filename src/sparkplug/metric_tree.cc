@@ -142,6 +142,17 @@ std::uint64_t to_ms(double t_s) {
   return static_cast<std::uint64_t>(std::llround(t_s * 1000.0));
 }
 
+CatalogueSpec catalogue_spec(int rope_count, int harmonic_count, bool drum,
+                             const std::vector<alarm::AlarmRule>& rules, double resonance_min_excitation_mm) {
+  CatalogueSpec s;
+  s.rope_count = rope_count;
+  s.harmonic_count = harmonic_count;
+  s.drum = drum;
+  s.resonance_min_excitation_mm = resonance_min_excitation_mm;
+  for (const alarm::AlarmRule& r : rules) s.alarms.push_back({r.id, r.unit});
+  return s;
+}
+
 void Catalogue::add(std::string name, DataType type, std::string unit, bool writable) {
   const bool fresh = by_name_.emplace(name, metrics_.size()).second;
   assert(fresh && "two metrics of one name");

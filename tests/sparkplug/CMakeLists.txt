@@ -3,6 +3,7 @@
 # or package fails those tests; elsewhere they are skipped with the reason.
 catenary_test(sparkplug_tests
   SOURCES
+    config_test.cc
     edge_node_test.cc
     gateway_input_test.cc
     metric_tree_test.cc

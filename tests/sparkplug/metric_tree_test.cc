@@ -81,6 +81,22 @@ TEST(Catalogue, EveryMetricOfTheHoistIsThereWithAUniqueAliasFromTheConfiguration
   EXPECT_FALSE(c.index_of_alias(c.size() + 1));
 }
 
+TEST(Catalogue, TheSpecComesFromTheAlarmRulesOfTheConfiguration) {
+  alarm::AlarmRule deflection;
+  deflection.id = alarm::sheave_deflection_id(5);
+  deflection.unit = "mm";
+  const std::vector<alarm::AlarmRule> rules = {deflection, alarm::boolean_rule(alarm::model_id(), alarm::Severity::kWarning, "")};
+  const CatalogueSpec s = catalogue_spec(5, 4, false, rules, 0.2);
+  EXPECT_EQ(s.rope_count, 5);
+  EXPECT_EQ(s.harmonic_count, 4);
+  EXPECT_FALSE(s.drum);
+  EXPECT_EQ(s.resonance_min_excitation_mm, 0.2);
+  ASSERT_EQ(s.alarms.size(), 2u);
+  const Catalogue c = Catalogue::build(s);
+  EXPECT_EQ(c.metrics()[*c.index("alarm/deflection/sheave-5/value")].unit, "mm");
+  EXPECT_TRUE(c.index("alarm/model/prediction/ack"));
+}
+
 TEST(MetricMapper, TensionEstimatesGiveEachRopesTensionAndImbalanceBand) {
   const Catalogue c = Catalogue::build(other_spec());
   json ropes = json::array();

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "catenary/alarm/alarm_id.h"
+#include "catenary/alarm/alarm_rule.h"
 #include "catenary/sparkplug/payload.h"
 #include "catenary/wire/message.h"
 
@@ -35,6 +36,12 @@ struct CatalogueSpec {
   // (estimation/resonance_min_excitation_mm), so metric and alarm show the same margin.
   double resonance_min_excitation_mm = 0.1;
 };
+
+// The spec from the daemon's configuration: the hoist's rope count, the harmonics estimated
+// (estimation.harmonics.harmonic_count), whether there is a drum channel, one entry per alarm
+// rule (its identity and unit) and estimation/resonance_min_excitation_mm.
+CatalogueSpec catalogue_spec(int rope_count, int harmonic_count, bool drum,
+                             const std::vector<alarm::AlarmRule>& rules, double resonance_min_excitation_mm);
 
 struct MetricDefinition {
   std::string name;          // e.g. "rope/3/tension_n"
