@@ -212,8 +212,11 @@ void GatewayInput::data(Node& n, Scope& scope, const std::string& device, const 
     for (size_t c : *channels) {
       const ChannelSource& src = options_.channels[c];
       ChannelBlock cb{src.channel, block};
-      for (auto& v : cb.block.values)
+      // A NaN or infinity (sent, or out of range once scaled) is no measurement: a gap.
+      for (auto& v : cb.block.values) {
         if (v) *v = *v * src.scale + src.offset;
+        if (v && !std::isfinite(*v)) v.reset();
+      }
       counters_.samples += cb.block.values.size();
       out.blocks.push_back(std::move(cb));
     }

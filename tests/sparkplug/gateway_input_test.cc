@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "catenary/sparkplug/metric_tree.h"
 #include "node_tool.h"
 
@@ -140,6 +142,20 @@ TEST(GatewayInput, ArraysBecomeBlocksInChannelUnitsAtTheMetricsTimestamps) {
   ASSERT_EQ(speed.blocks.size(), 1u);
   EXPECT_EQ(speed.blocks[0].channel, kSpeed);
   EXPECT_EQ(*speed.blocks[0].block.values[0], 9.5);
+}
+
+TEST(GatewayInput, ANanOrAnInfinityIsAMissingSample) {
+  GatewayInput in = born();
+  const GatewayOutput out = in.on_message(
+      kDData, payload({data_metric(10, DataType::kDoubleArray, std::vector<double>{std::nan(""), HUGE_VAL, -HUGE_VAL, 7}, kT0)}, 2),
+      kT0);
+  ASSERT_EQ(out.blocks.size(), 1u);
+  const auto& v = out.blocks[0].block.values;
+  ASSERT_EQ(v.size(), 4u);
+  EXPECT_FALSE(v[0]);
+  EXPECT_FALSE(v[1]);
+  EXPECT_FALSE(v[2]);
+  EXPECT_DOUBLE_EQ(*v[3], 0.07);
 }
 
 TEST(GatewayInput, AnArrayWithoutAPeriodIsDroppedAndSaysWhy) {
