@@ -50,6 +50,11 @@ bool run_tool(const std::string& command, const fs::path& in, const fs::path& ou
   return true;
 }
 
+void remove_files(std::initializer_list<fs::path> files) {
+  std::error_code ec;
+  for (const fs::path& f : files) fs::remove(f, ec);
+}
+
 }  // namespace
 
 bool in_ci() {
@@ -71,8 +76,9 @@ std::optional<nlohmann::json> node_decode(const std::string& bytes, std::string*
   const fs::path in = dir / ("decode-" + std::to_string(++n) + ".bin");
   const fs::path out = dir / ("decode-" + std::to_string(n) + ".json");
   if (!test::write_text(in.string(), bytes)) return *error = "cannot write " + in.string(), std::nullopt;
-  if (!run_tool("decode", in, out, error)) return std::nullopt;
+  if (!run_tool("decode", in, out, error)) return std::nullopt;  // files kept to look at
   auto doc = nlohmann::json::parse(test::read_text(out.string()), nullptr, false);
+  remove_files({in, out, in.string() + ".log"});
   if (doc.is_discarded()) return *error = "spb.js decode wrote no JSON", std::nullopt;
   return doc;
 }
@@ -83,8 +89,10 @@ std::optional<std::string> node_encode(const nlohmann::json& description, std::s
   const fs::path in = dir / ("encode-" + std::to_string(++n) + ".json");
   const fs::path out = dir / ("encode-" + std::to_string(n) + ".bin");
   if (!test::write_text(in.string(), description.dump())) return *error = "cannot write " + in.string(), std::nullopt;
-  if (!run_tool("encode", in, out, error)) return std::nullopt;
-  return test::read_text(out.string());
+  if (!run_tool("encode", in, out, error)) return std::nullopt;  // files kept to look at
+  std::string bytes = test::read_text(out.string());
+  remove_files({in, out, in.string() + ".log"});
+  return bytes;
 }
 
 }  // namespace catenary::sparkplug::testing
