@@ -33,7 +33,7 @@ target_link_libraries(catenary_config
   PRIVATE catenary_warnings)
 
 # Further areas, each with its own CMakeLists.txt.
-foreach(area estimate ingest alarm wire mqtt service synth daemon web)
+foreach(area estimate ingest alarm wire mqtt service synth daemon web sparkplug)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()
