@@ -7,7 +7,7 @@
 namespace catenary::alarm {
 
 namespace {
-constexpr std::array<std::pair<AlarmType, const char*>, 8> kTypes{{
+constexpr std::array<std::pair<AlarmType, const char*>, 9> kTypes{{
     {AlarmType::kCollision, "collision"},
     {AlarmType::kAmplitude, "amplitude"},
     {AlarmType::kResonance, "resonance"},
@@ -16,6 +16,7 @@ constexpr std::array<std::pair<AlarmType, const char*>, 8> kTypes{{
     {AlarmType::kEqualizer, "equalizer"},
     {AlarmType::kSensor, "sensor"},
     {AlarmType::kModel, "model"},
+    {AlarmType::kForecast, "forecast"},
 }};
 
 // A site number: 1..999 without leading zeros, as in the subject "catenary-3".
@@ -65,6 +66,7 @@ AlarmId imbalance_id(int k) { return {AlarmType::kImbalance, "rope-" + std::to_s
 AlarmId equalizer_id(int k) { return {AlarmType::kEqualizer, "cylinder-" + std::to_string(k)}; }
 AlarmId sensor_id(const std::string& channel) { return {AlarmType::kSensor, channel}; }
 AlarmId model_id() { return {AlarmType::kModel, "prediction"}; }
+AlarmId forecast_id(int k) { return {AlarmType::kForecast, "rope-" + std::to_string(k)}; }
 
 std::string check_subject(const AlarmId& id) {
   const std::string& s = id.subject;
@@ -85,7 +87,8 @@ std::string check_subject(const AlarmId& id) {
     case AlarmType::kDeflection:
       if (s == "drum") return {};
       return numbered(s, "sheave-", "sheave-<k> or drum");
-    case AlarmType::kImbalance: return numbered(s, "rope-", "rope-<k>");
+    case AlarmType::kImbalance:
+    case AlarmType::kForecast: return numbered(s, "rope-", "rope-<k>");
     case AlarmType::kEqualizer: return numbered(s, "cylinder-", "cylinder-<k>");
     case AlarmType::kSensor: {
       // A channel name becomes one topic level: no '/', '+', '#' or spaces.

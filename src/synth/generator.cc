@@ -77,11 +77,13 @@ model::GrooveExcitation excitation(const std::vector<HarmonicSpec>& harmonics, d
   return model::GrooveExcitation(out);
 }
 
-// The slow fluctuation of the imbalance factors: b_k(t) = b_k0 + sum_j A sin(2 pi t / P_j +
-// phi_j), A = fluctuation / components, then scaled so that sum_k b_k / n = 1.
+// The imbalance factors: b_k(t) = b_k0 + i d_k + sum_j A sin(2 pi t / P_j + phi_j), i the trip
+// under way (during a rest the next one), A = fluctuation / components, then scaled so that
+// sum_k b_k / n = 1.
 class Imbalance {
  public:
-  Imbalance(const Scenario& s) : base_(s.equalizer.imbalance) {
+  Imbalance(const Scenario& s) : base_(s.equalizer.imbalance), drift_(s.equalizer.drift_per_trip) {
+    drift_.resize(base_.size(), 0.0);
     Rng rng(stream_seed(s.seed, "equalizer", "fluctuation"));
     const EqualizerSpec& e = s.equalizer;
     const int m = e.fluctuation_components;
@@ -94,24 +96,44 @@ class Imbalance {
       components_.push_back(list);
     }
   }
-  std::vector<double> at(double t_s) const {
+  // The drifted shares of trip i as given, b_k0 + i d_k, without the fluctuation (the
+  // transverse simulation runs on them, as it ran on b_k0 before drifts existed).
+  std::vector<double> base(int trip) const {
     std::vector<double> b(base_);
-    double sum = 0;
+    for (size_t k = 0; k < b.size(); ++k) b[k] += trip * drift_[k];
+    return b;
+  }
+  std::vector<double> at(double t_s, int trip) const {
+    std::vector<double> b(base_);
     for (size_t k = 0; k < b.size(); ++k) {
+      b[k] += trip * drift_[k];
       for (const Component& c : components_[k]) b[k] += c.amplitude * std::sin(c.omega * t_s + c.phase);
-      sum += b[k];
     }
-    for (double& v : b) v *= static_cast<double>(b.size()) / sum;
+    normalise(b);
     return b;
   }
 
  private:
+  static void normalise(std::vector<double>& b) {
+    double sum = 0;
+    for (double v : b) sum += v;
+    for (double& v : b) v *= static_cast<double>(b.size()) / sum;
+  }
   struct Component {
     double amplitude, omega, phase;
   };
   std::vector<double> base_;
+  std::vector<double> drift_;
   std::vector<std::vector<Component>> components_;
 };
+
+// The trip whose shares hold at scenario time t: the one under way, during a rest the next
+// one, after the last the last.
+int share_trip(const Plan& plan, double t_s) {
+  for (size_t i = 0; i < plan.trips.size(); ++i)
+    if (t_s < plan.trips[i].end_s) return static_cast<int>(i);
+  return static_cast<int>(plan.trips.size()) - 1;
+}
 
 std::string fmt6(double v) {
   char buf[64];
@@ -340,7 +362,7 @@ GenerateResult generate(const Scenario& s) {
         const Kinematics km = kin(t);
         const double pa = model::mean_rope_tension_n(h, km.payload_kg, h.hanging_length_at_top_m + km.depth_m,
                                                      -km.accel_m_per_s2);
-        const double tension = imbalance.at(t)[static_cast<size_t>(k - 1)] * pa;
+        const double tension = imbalance.at(t, share_trip(plan, t))[static_cast<size_t>(k - 1)] * pa;
         return (tension - s.equalizer.offset_n) / s.equalizer.area_m2 / 1e6 +
                s.equalizer.noise_mpa * noise.normal();
       }, out);
@@ -375,14 +397,16 @@ GenerateResult generate(const Scenario& s) {
     settings.mode_count = s.transverse.mode_count;
     settings.time_step_s = s.transverse.time_step_s;
     settings.damping_ratio = s.transverse.damping_ratio;
+    const Imbalance imbalance(s);
     for (int k = 1; k <= n; ++k) {
       std::vector<model::SimulationSeries> series;
       for (const PlannedTrip& p : plan.trips) {
+        const int trip = static_cast<int>(&p - plan.trips.data());
         model::CatenaryCase c;
         c.hoist = h;
         c.trip = p.profile;
         c.speed = p.speed;
-        c.imbalance = s.equalizer.imbalance[static_cast<size_t>(k - 1)];
+        c.imbalance = imbalance.base(trip)[static_cast<size_t>(k - 1)];
         c.payload_kg = p.payload_kg;
         c.drum = excitation(s.drum, p.start_travel_m / R);
         c.sheave = excitation(s.sheaves[static_cast<size_t>(k - 1)], p.start_travel_m / R);

@@ -210,6 +210,27 @@ std::optional<Scenario> read_scenario(const nlohmann::json& doc, const std::stri
       else if (i < s.equalizer.imbalance.size()) s.equalizer.imbalance[i] = v.get<double>();
     }
   }
+  if (const nlohmann::json* d = eq.array("drift_per_trip", false)) {
+    if (hoist_ok && static_cast<int>(d->size()) != ropes)
+      problems.add(eq.key_path("drift_per_trip"), "expected one d_k per rope (" + std::to_string(ropes) +
+                                                      "), found " + std::to_string(d->size()));
+    const size_t trips = s.trips.size();
+    for (size_t i = 0; i < d->size(); ++i) {
+      const auto& v = (*d)[i];
+      const std::string path = eq.key_path("drift_per_trip") + "/" + std::to_string(i);
+      if (!v.is_number() || !(v.get<double>() >= -0.2 && v.get<double>() <= 0.2)) {
+        problems.add(path, "expected a number in [-0.2, 0.2], found " + json::describe_found(v));
+        continue;
+      }
+      s.equalizer.drift_per_trip.push_back(v.get<double>());
+      if (i >= s.equalizer.imbalance.size() || trips == 0) continue;
+      // The last trip's share must stay where b_k0 may be.
+      const double last = s.equalizer.imbalance[i] + static_cast<double>(trips - 1) * v.get<double>();
+      if (!(last > 0.1 && last < 3))
+        problems.add(path, "b_k0 + (trips - 1) x d_k = " + std::to_string(last) +
+                               " at the last trip, outside (0.1, 3)");
+    }
+  }
   eq.finish();
 
   // Winder.

@@ -15,9 +15,10 @@ TEST(AlarmId, ContractSubjectsAndTopics) {
   EXPECT_EQ(equalizer_id(1).topic_suffix(), "alarm/equalizer/cylinder-1");
   EXPECT_EQ(sensor_id("sheave-4-deflection").topic_suffix(), "alarm/sensor/sheave-4-deflection");
   EXPECT_EQ(model_id().topic_suffix(), "alarm/model/prediction");
+  EXPECT_EQ(forecast_id(3).topic_suffix(), "alarm/forecast/rope-3");
   for (const AlarmId& id : {collision_id(3), amplitude_id(1), resonance_id(2),
                             sheave_deflection_id(4), drum_deflection_id(), imbalance_id(2),
-                            equalizer_id(1), sensor_id("sheave-4-deflection"), model_id()})
+                            equalizer_id(1), sensor_id("sheave-4-deflection"), model_id(), forecast_id(3)})
     EXPECT_EQ(check_subject(id), "") << id.text();
 }
 
@@ -27,6 +28,8 @@ TEST(AlarmId, MalformedSubjectsAreNamed) {
   EXPECT_NE(check_subject({AlarmType::kDeflection, "sheave-0"}), "");
   EXPECT_NE(check_subject({AlarmType::kSensor, "a/b"}), "");
   EXPECT_NE(check_subject({AlarmType::kModel, "other"}), "");
+  EXPECT_EQ(check_subject({AlarmType::kForecast, "sheave-2"}),
+            "expected a subject of the form rope-<k>, found \"sheave-2\"");
 }
 
 TEST(AlarmId, ParsesTypeSlashSubject) {
@@ -36,6 +39,9 @@ TEST(AlarmId, ParsesTypeSlashSubject) {
   EXPECT_EQ(*id, imbalance_id(3));
   EXPECT_FALSE(parse_id("tension/rope-3", &error));
   EXPECT_NE(error.find("unknown type"), std::string::npos);
+  const auto forecast = parse_id("forecast/rope-12", &error);
+  ASSERT_TRUE(forecast) << error;
+  EXPECT_EQ(*forecast, forecast_id(12));
   EXPECT_FALSE(parse_id("rope-3", &error));
   EXPECT_FALSE(parse_id("imbalance/cylinder-3", &error));
   EXPECT_EQ(error, "alarm \"imbalance/cylinder-3\": expected a subject of the form rope-<k>, "

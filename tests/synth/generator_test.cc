@@ -159,6 +159,55 @@ TEST(Generator, PressuresTimesAreaAreTheModelTensions) {
   for (double b : ratio_1) EXPECT_NEAR(b, 1.31 / (4.01 / 4), 0.03 + 5 * kNoiseMpa / 6.4 + 0.01);
 }
 
+TEST(Generator, ADriftMovesEachTripsSharesByItsStep) {
+  // Four short trips without fluctuation: trip i's pressures give b_k = (b_k0 + i d_k) / mean.
+  nlohmann::json doc = test::small_scenario();
+  doc["trips"] = nlohmann::json::array();
+  for (int i = 0; i < 4; ++i) doc["trips"].push_back({{"distance_m", 60}, {"cruise_speed_m_per_s", 3}});
+  doc["equalizer"] = {{"imbalance", {1.0, 1.0, 1.0, 1.0}}, {"drift_per_trip", {0.01, 0.01, -0.03, 0.01}},
+                      {"fluctuation_components", 0}, {"noise_mpa", 0}};
+  const Scenario s = test::read(doc);
+  const GenerateResult r = generate(s);
+  ASSERT_TRUE(r.ok) << r.message;
+  std::map<int, std::vector<double>> ratio;  // trip -> p_3 / mean p over its samples
+  std::map<long, std::vector<double>> by_sample;
+  std::map<long, double> time_of;
+  for (int k = 1; k <= 4; ++k) {
+    for (const auto* rec : on_topic(r, "/in/equalizer/" + std::to_string(k) + "/pressure")) {
+      const auto b = decode_ok(rec->payload);
+      for (size_t i = 0; i < b.values.size(); ++i) {
+        const double t = b.t0_s + static_cast<double>(i) * b.dt_s - s.start_epoch_s;
+        by_sample[std::lround(t * 50)].push_back(*b.values[i]);
+        time_of[std::lround(t * 50)] = t;
+      }
+    }
+  }
+  for (const auto& [key, p] : by_sample) {
+    const int trip = kinematics_at(s, r.plan, time_of[key]).trip;
+    if (trip < 0) continue;
+    ratio[trip].push_back(p[2] / ((p[0] + p[1] + p[2] + p[3]) / 4));
+  }
+  ASSERT_EQ(ratio.size(), 4u);
+  // The shares sum to 4 at every trip (the drift does): b_3 = 1 - 0.03 i exactly, no noise.
+  for (const auto& [trip, rs] : ratio)
+    for (double b : rs) EXPECT_NEAR(b, 1 - 0.03 * trip, 1e-6) << "trip " << trip;
+}
+
+TEST(Generator, ADriftThatLeavesTheRangeIsRefused) {
+  nlohmann::json doc = test::small_scenario();
+  doc["equalizer"] = {{"imbalance", {1.0, 1.0, 1.0, 1.0}}, {"drift_per_trip", {0.0, 0.0, -0.2, 0.0, 0.1}}};
+  json::Problems p;
+  EXPECT_FALSE(read_scenario(doc, "", p));
+  EXPECT_NE(p.text().find("/equalizer/drift_per_trip: expected one d_k per rope (4), found 5"), std::string::npos) << p.text();
+  doc["trips"] = nlohmann::json::array();
+  for (int i = 0; i < 6; ++i) doc["trips"].push_back({{"distance_m", 60}, {"cruise_speed_m_per_s", 3}});
+  doc["equalizer"]["drift_per_trip"] = {0.0, 0.0, -0.19, 0.0};
+  json::Problems q;
+  EXPECT_FALSE(read_scenario(doc, "", q));
+  EXPECT_NE(q.text().find("/equalizer/drift_per_trip/2: b_k0 + (trips - 1) x d_k = 0.050000 at the last trip"),
+            std::string::npos) << q.text();
+}
+
 nlohmann::json faulty_scenario() {
   nlohmann::json doc = test::small_scenario();
   doc["faults"] = {

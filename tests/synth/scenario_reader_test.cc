@@ -66,10 +66,12 @@ TEST(ScenarioReader, EveryBundledScenarioIsAcceptedAndGenerates) {
     const GenerateResult r = generate(*s);
     ASSERT_TRUE(r.ok) << entry.path() << ": " << r.message;
     EXPECT_GE(r.plan.trips.size(), 2u);
-    EXPECT_LE(r.plan.trips.size(), 3u);
+    // Two or three trips each, but the drift across a dozen trips and more.
+    if (entry.path().stem() == "slow-drift") EXPECT_GE(r.plan.trips.size(), 12u);
+    else EXPECT_LE(r.plan.trips.size(), 3u);
     EXPECT_FALSE(r.records.empty());
   }
-  EXPECT_EQ(count, 5);
+  EXPECT_EQ(count, 6);
 }
 
 TEST(ScenarioReader, TripsThatLeaveTheShaftAreRefusedByThePlan) {

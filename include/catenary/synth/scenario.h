@@ -49,6 +49,9 @@ struct EqualizerSpec {
   double offset_n = 0;                // p = (T - offset) / area
   double noise_mpa = 0.02;            // hydraulic noise sigma
   std::vector<double> imbalance;      // b_k0, one per rope; empty: all 1
+  // A slow drift of the shares across trips: trip i (0-based) runs on b_k0 + i * d_k before
+  // the normalisation to mean 1 (a rest takes the next trip's). Empty: no drift.
+  std::vector<double> drift_per_trip;
   double fluctuation = 0.015;         // amplitude of the slow fluctuation of each b_k
   int fluctuation_components = 3;     // seeded sinusoids per rope
   double fluctuation_min_period_s = 20;
