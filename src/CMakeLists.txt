@@ -28,7 +28,7 @@ add_library(catenary::config ALIAS catenary_config)
 target_link_libraries(catenary_config PUBLIC catenary::model catenary::json PRIVATE catenary_warnings)
 
 # Further areas, each with its own CMakeLists.txt.
-foreach(area estimate ingest alarm mqtt service synth daemon)
+foreach(area estimate ingest alarm mqtt service synth daemon history)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()
