@@ -31,7 +31,7 @@ catenary_test(config_tests
   LIBS catenary::config)
 
 add_subdirectory(tools)
-foreach(area estimate ingest alarm mqtt service synth log_tools daemon fuzz faults e2e history)
+foreach(area estimate ingest alarm mqtt service synth log_tools daemon fuzz faults e2e history browser)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

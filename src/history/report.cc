@@ -205,12 +205,30 @@ std::string render_report_html(const ReportInput& in) {
       s.hi.push_back(r ? r->b_max : std::nullopt);
     }
     p.series.push_back(s);
-    p.bands.push_back({1 - limit_pct / 100, 1 + limit_pct / 100, "+-" + fmt(limit_pct, 0) + " % band", "#2ca02c"});
+    p.bands.push_back({1 - limit_pct / 100, 1 + limit_pct / 100, "+-" + fmt(limit_pct, 0) + " % band", "#999999"});
+    // Every resonance b of the rope near its share: f1 or f2 on a harmonic present at its
+    // sheave or the drum, at each operating point.
+    if (inputs) {
+      for (const RopeInput& ri : inputs->ropes) {
+        if (ri.rope != k) continue;
+        for (const OperatingPoint& op : inputs->model.points) {
+          const double f_rot = op.speed_m_per_s / (2 * std::numbers::pi * inputs->model.wheel_radius_m);
+          for (int n = 1; n <= inputs->model.modes; ++n) {
+            for (int m : ri.present_harmonics) {
+              const double b = resonance_imbalance(n, m * f_rot, op.mean_tension_n, op.speed_m_per_s,
+                                                   inputs->model.density_kg_per_m, inputs->model.length_m);
+              if (b < 0.6 || b > 1.4) continue;
+              p.lines.push_back({b, "resonance b " + fmt(b, 3) + ": f" + std::to_string(n) + " = " + std::to_string(m) +
+                                        " f_rot (" + op.label + ")", "#d62728", true});
+            }
+          }
+        }
+      }
+    }
     if (const RopeForecast* rf = rope_forecast(k)) {
-      if (rf->resonance) p.lines.push_back({rf->resonance->b, "resonance b " + fmt(rf->resonance->b, 3), "#d62728", true});
       if (rf->b_now && rf->b_per_trip && !xs.empty()) {
-        // The trend carried on to its crossing (or 5 trips).
-        const double ahead = rf->resonance ? std::min(rf->resonance->trips, 50.0) : 5.0;
+        // The trend carried on to its crossing (at most 10 trips).
+        const double ahead = rf->resonance ? std::min(rf->resonance->trips, 10.0) : 5.0;
         svg::Series line{"trend", "#555", {xs.back(), xs.back() + ahead}, {*rf->b_now, *rf->b_now + *rf->b_per_trip * ahead},
                          {}, {}, true, false, true};
         p.series.push_back(line);

@@ -9,7 +9,7 @@ namespace catenary::history::svg {
 
 namespace {
 
-constexpr double kLeft = 70, kRight = 150, kTop = 30, kBottom = 50;  // margins, px (legend right)
+constexpr double kLeft = 70, kRight = 250, kTop = 30, kBottom = 50;  // margins, px (legend right)
 
 std::string fmt(double v, int decimals = 1) {
   char buf[64];

@@ -42,7 +42,7 @@ struct Plot {
   std::vector<HLine> lines;
   std::vector<HBand> bands;
   std::optional<double> y_min, y_max;  // forced range (else from the data, lines and bands)
-  int width = 640, height = 300;
+  int width = 900, height = 320;
 };
 
 std::string render(const Plot& plot);
