@@ -373,7 +373,7 @@ std::string render_report_html(const ReportInput& in) {
     p.title = "Alarms raised per 10-minute interval";
     p.x_label = "time since the period's start (min)";
     p.y_label = "alarms per 10 min (count)";
-    svg::Series s{"alarms raised", "#d62728", {}, {}, {}, {}, false, true, false};
+    svg::Series s{"alarms raised", "#d62728", {}, {}, {}, {}, false, false, false, 8.0};
     std::vector<double> counts(st.intervals, 0);
     for (const auto& e : in.alarm_events)
       if (e.t_s >= from && e.t_s <= to && e.raised())
@@ -381,10 +381,10 @@ std::string render_report_html(const ReportInput& in) {
     for (size_t i = 0; i < counts.size(); ++i) {
       s.x.push_back(10.0 * static_cast<double>(i) + 5);
       s.y.push_back(counts[i]);
-      s.lo.push_back(0.0);
-      s.hi.push_back(counts[i]);
     }
     p.series.push_back(s);
+    p.x_min = 0;
+    p.x_max = 10.0 * static_cast<double>(counts.size());
     p.lines.push_back({10, "flood: 10 per 10 min", "#000", true});
     p.lines.push_back({1, "EEMUA average target: 1", "#2ca02c", true});
     p.y_min = 0;

@@ -60,6 +60,8 @@ std::string render(const Plot& p) {
   }
   for (const HLine& l : p.lines) y0 = std::min(y0, l.y), y1 = std::max(y1, l.y);
   for (const HBand& b : p.bands) y0 = std::min({y0, b.y0, b.y1}), y1 = std::max({y1, b.y0, b.y1});
+  if (p.x_min) x0 = *p.x_min;
+  if (p.x_max) x1 = *p.x_max;
   if (p.y_min) y0 = *p.y_min;
   if (p.y_max) y1 = *p.y_max;
   if (!std::isfinite(x0)) x0 = 0, x1 = 1;
@@ -136,6 +138,12 @@ std::string render(const Plot& p) {
       if (i < s.lo.size() && i < s.hi.size() && s.lo[i] && s.hi[i])
         o += "<line x1=\"" + fmt(X(s.x[i])) + "\" y1=\"" + fmt(Y(*s.lo[i])) + "\" x2=\"" + fmt(X(s.x[i])) + "\" y2=\"" +
              fmt(Y(*s.hi[i])) + "\" stroke=\"" + s.color + "\" stroke-opacity=\"0.6\"/>\n";
+      if (s.bar_width > 0 && i < s.y.size() && s.y[i]) {
+        const double xa = X(s.x[i] - s.bar_width / 2), xb = X(s.x[i] + s.bar_width / 2);
+        o += "<rect x=\"" + fmt(xa) + "\" y=\"" + fmt(Y(*s.y[i])) + "\" width=\"" + fmt(xb - xa) + "\" height=\"" +
+             fmt(Y(std::max(y0, 0.0)) - Y(*s.y[i])) + "\" fill=\"" + s.color + "\" fill-opacity=\"0.7\"/>\n";
+        continue;
+      }
       if (s.points && i < s.y.size() && s.y[i])
         o += "<circle cx=\"" + fmt(X(s.x[i])) + "\" cy=\"" + fmt(Y(*s.y[i])) + "\" r=\"3\" fill=\"" + s.color + "\"/>\n";
     }

@@ -18,6 +18,7 @@ struct Series {
   bool line = true;                        // join the points
   bool points = true;
   bool dashed = false;
+  double bar_width = 0;                    // > 0: bars from 0 to y, this wide in x units
 };
 
 struct HLine {
@@ -42,6 +43,7 @@ struct Plot {
   std::vector<HLine> lines;
   std::vector<HBand> bands;
   std::optional<double> y_min, y_max;  // forced range (else from the data, lines and bands)
+  std::optional<double> x_min, x_max;
   int width = 900, height = 320;
 };
 

@@ -10,7 +10,7 @@ add_executable(history_crash_writer crash_writer.cc)
 target_link_libraries(history_crash_writer PRIVATE catenary::history catenary_warnings)
 
 catenary_test(history_tests
-  SOURCES store_test.cc recorder_test.cc forecast_test.cc baseline_test.cc history_test.cc
+  SOURCES store_test.cc recorder_test.cc forecast_test.cc baseline_test.cc history_test.cc alarm_statistics_test.cc
   LIBS catenary::history catenary::model catenary_test_broker PkgConfig::SQLITE3)
 target_compile_definitions(history_tests PRIVATE
   HISTORY_CRASH_WRITER="$<TARGET_FILE:history_crash_writer>"
