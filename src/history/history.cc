@@ -33,6 +33,14 @@ std::optional<HoistFacts> stored_hoist_facts(Store& store) {
   return h;
 }
 
+ForecastOptions stored_forecast_options(Store& store) {
+  ForecastOptions o;
+  if (auto w = store.setting_number(setting::kWindowTrips); w && *w >= 3 && *w <= 1e4) o.window_trips = static_cast<std::size_t>(*w);
+  if (auto m = store.setting_number(setting::kMinTrips); m && *m >= 3 && *m <= static_cast<double>(o.window_trips))
+    o.min_trips = static_cast<std::size_t>(*m);
+  return o;
+}
+
 std::unique_ptr<History> History::open(const HistoryOptions& options, std::string* error) {
   if (std::string why = options.check(); !why.empty()) {
     if (error) *error = why;
@@ -49,6 +57,8 @@ std::unique_ptr<History> History::open(const HistoryOptions& options, std::strin
                   s.set_setting(setting::kImbalanceLimit, options.hoist.imbalance_limit_pct) &&
                   s.set_setting(setting::kMinExcitation, options.hoist.min_excitation_mm) &&
                   s.set_setting(setting::kWarnTrips, options.forecast_warn_trips) &&
+                  s.set_setting(setting::kWindowTrips, static_cast<double>(options.forecast.window_trips)) &&
+                  s.set_setting(setting::kMinTrips, static_cast<double>(options.forecast.min_trips)) &&
                   s.set_setting(setting::kBaselineTrips, static_cast<double>(options.baseline_trips));
   if (!ok) {
     if (error) *error = s.error();

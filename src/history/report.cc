@@ -106,6 +106,7 @@ ReportInput load_report(Store& store, std::optional<double> from_t_s, std::optio
   in.alarm_events = store.alarm_events(std::nullopt, to_t_s);
   in.hoist = stored_hoist_facts(store);
   in.warn_trips = store.setting_number(setting::kWarnTrips);
+  in.forecast = stored_forecast_options(store);
   return in;
 }
 
@@ -121,7 +122,7 @@ std::string render_report_html(const ReportInput& in) {
   std::optional<Forecast> forecast;
   std::optional<ForecastInputs> inputs;
   if (in.hoist && !trips.empty()) {
-    const ForecastOptions options;
+    const ForecastOptions& options = in.forecast;
     const size_t n = std::min(trips.size(), options.window_trips);
     const std::vector<TripRecord> recent(trips.end() - static_cast<std::ptrdiff_t>(n), trips.end());
     inputs = forecast_inputs(recent, *in.hoist);
@@ -161,7 +162,7 @@ std::string render_report_html(const ReportInput& in) {
          ".</p>\n";
   } else {
     h += "<p class=\"note\">A straight line through each rope's b over its last " +
-         std::to_string(ForecastOptions{}.window_trips) +
+         std::to_string(in.forecast.window_trips) +
          " trips, extrapolated to the b at which f<sub>1</sub> or f<sub>2</sub> meets a harmonic present at its sheave or the drum "
          "(the exact string frequency at the cruise speed and the measured P<sub>A</sub>) and to the regulation's " +
          fmt(in.hoist->imbalance_limit_pct, 0) + " % limit; &plusmn; one standard deviation.</p>\n";

@@ -76,11 +76,15 @@ inline constexpr const char* kWheelRadius = "wheel_radius_m";
 inline constexpr const char* kImbalanceLimit = "imbalance_limit_pct";
 inline constexpr const char* kMinExcitation = "min_excitation_mm";
 inline constexpr const char* kWarnTrips = "forecast_warn_trips";
+inline constexpr const char* kWindowTrips = "forecast_window_trips";
+inline constexpr const char* kMinTrips = "forecast_min_trips";
 inline constexpr const char* kBaselineTrips = "baseline_trips";
 inline constexpr const char* kCommissioningDone = "baseline_commissioning_done";
 }  // namespace setting
 
 // The hoist facts as stored in the settings (nullopt when a key is missing).
 std::optional<HoistFacts> stored_hoist_facts(Store& store);
+// The forecast options as stored (the defaults for what is missing).
+ForecastOptions stored_forecast_options(Store& store);
 
 }  // namespace catenary::history

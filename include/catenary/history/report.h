@@ -24,6 +24,7 @@ struct ReportInput {
   std::vector<AlarmEventRecord> alarm_events;  // up to the period's end
   std::optional<HoistFacts> hoist;        // null: no forecast
   std::optional<double> warn_trips;       // the forecast warning's threshold
+  ForecastOptions forecast;               // as the history was written with
   std::optional<double> from_t_s, to_t_s; // as asked (null: the history's extent)
 };
 
