@@ -24,8 +24,6 @@ namespace {
 
 constexpr int kBusyTimeoutMs = 5000;
 
-std::string quoted(const std::string& file) { return file; }
-
 // Applies migrations from `from` to kSchemaVersion in one transaction.
 bool migrate(Database& db, int from, std::string* why) {
   if (!db.exec("BEGIN IMMEDIATE")) {
@@ -99,7 +97,7 @@ bool Store::fail(const std::string& what) {
 
 std::unique_ptr<Store> Store::open(const std::string& file, OpenMode mode, std::string* error) {
   auto refuse = [&](const std::string& why) -> std::unique_ptr<Store> {
-    if (error) *error = quoted(file) + ": " + why;
+    if (error) *error = file + ": " + why;
     return nullptr;
   };
   std::error_code ec;
