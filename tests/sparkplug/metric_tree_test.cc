@@ -178,7 +178,7 @@ TEST(MetricMapper, AnAlarmStateGivesItsSevenMetrics) {
   s.value = 105.0;
   s.updated_s = 1765650100.5;
   s.last_event_id = 41;
-  const wire::OutMessage m{wire::Kind::kAlarmState, s.id.topic_suffix(), alarm::state_payload(s), std::nullopt};
+  const wire::OutMessage m{wire::Kind::kAlarmState, wire::alarm_state_path(s.id), wire::state_payload(s), std::nullopt};
   const auto r = map_message(c, m, 1.0);
   EXPECT_EQ(r.problem, "");
   const std::string base = "alarm/collision/catenary-3-4/";

@@ -27,6 +27,7 @@ TEST(Topics, AlarmStatePathsFollowTheContract) {
   EXPECT_EQ(alarm_state_path(alarm::equalizer_id(1)), "alarm/equalizer/cylinder-1");
   EXPECT_EQ(alarm_state_path(alarm::sensor_id("sheave-4-deflection")), "alarm/sensor/sheave-4-deflection");
   EXPECT_EQ(alarm_state_path(alarm::model_id()), "alarm/model/prediction");
+  EXPECT_EQ(alarm_state_path(alarm::forecast_id(3)), "alarm/forecast/rope-3");
 }
 
 TEST(Topics, EstimateAndPredictionPaths) {
