@@ -2,8 +2,10 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
+#include <cassert>
 #include <cmath>
-#include <complex>
+#include <limits>
 #include <numbers>
 
 namespace catenary::estimate {
@@ -14,6 +16,9 @@ std::optional<std::string> HarmonicOptions::problem() const {
   if (!(min_turns > 0)) return "min_turns must be > 0";
   if (min_samples < std::size_t(2 * harmonic_count + 2)) return "min_samples must exceed 2 H + 1";
   if (!(robust_quantile >= 0 && robust_quantile < 0.5)) return "robust_quantile must be in [0, 0.5)";
+  if (!(chunk_s > 0 && chunk_s <= window_s)) return "chunk_s must be in (0, window_s]";
+  if (auto bad = rate.problem()) return "rate: " + *bad;
+  if (max_samples != 0 && max_samples < min_samples) return "max_samples must be 0 (derived) or >= min_samples";
   return std::nullopt;
 }
 
@@ -57,71 +62,151 @@ DeflectionAmplitude HarmonicEstimator::deflection_amplitude() const {
   return robust_half_peak_to_peak(v, options_.robust_quantile);
 }
 
-struct HarmonicEstimator::Normal {
-  Eigen::MatrixXd ata;  // X'X, lower triangle
-  Eigen::VectorXd atb;  // X'y
-  double yy = 0;        // y'y
+namespace {
+
+constexpr int kMaxHarmonics = 20;  // HarmonicOptions::problem() allows 1..20
+constexpr std::size_t kBatch = 64;  // samples per vectorised pass over the harmonic orders
+
+}  // namespace
+
+// Sums over some samples, y = e - e_ref, z = e^{i theta}:
+//   n, sum y, sum y^2, Z_k = sum z^k (k = 1..2H), T_n = sum y z^n (n = 1..H).
+// Kept as separate real and imaginary parts (no complex multiply, no NaN checks); on the
+// heap so that a chunk moves for the price of a few pointers.
+struct HarmonicEstimator::Sums {
+  explicit Sums(int h = 0)
+      : z_re(std::size_t(2 * h)), z_im(std::size_t(2 * h)), yz_re(std::size_t(h)), yz_im(std::size_t(h)) {}
   std::size_t n = 0;
+  double y = 0, yy = 0;
+  std::vector<double> z_re, z_im, yz_re, yz_im;
+  void add(const Sums& o) {
+    n += o.n, y += o.y, yy += o.yy;
+    for (std::size_t k = 0; k < z_re.size(); ++k) z_re[k] += o.z_re[k], z_im[k] += o.z_im[k];
+    for (std::size_t k = 0; k < yz_re.size(); ++k) yz_re[k] += o.yz_re[k], yz_im[k] += o.yz_im[k];
+  }
 };
 
 struct HarmonicEstimator::Chunk {
   long key = 0;                      // floor(t / chunk_s)
   double t_first_s = 0, t_last_s = 0;
   double theta_first_rad = 0, theta_last_rad = 0;
-  Normal sums;
+  Sums sums;
+  // The smallest (ascending) and largest (descending) values of the window's samples in
+  // [t_first_s, t_last_s], as many as the quantiles needed when they were taken, for
+  // `extremes_of` samples.
+  std::vector<double> low, high;
+  std::size_t extremes_of = 0;
 };
 
-// Regressors of e = c0 + sum_n (A_n sin n theta + B_n cos n theta), added in blocks of rows
-// (a rank-k update per block) to the chunk each sample falls in.
+namespace {
+
+// e^{i delta} for |delta| <= kMaxBatchTurnRad by its Taylor series to delta^16 and delta^17:
+// the first terms left out, 0.5^18/18! and 0.5^19/19!, are below 1e-21, far under the
+// rounding of a double near 1. Plain element-wise loops: the compiler vectorises them.
+constexpr double kMaxBatchTurnRad = 0.5;
+
+void unit_phasors(const double* delta, double* cos_out, double* sin_out, std::size_t m) {
+  for (std::size_t r = 0; r < m; ++r) {
+    const double d = delta[r], d2 = d * d;
+    double c = 1.0 / 20922789888000.0;  // 1/16!
+    double s = 1.0 / 355687428096000.0; // 1/17!
+    // Horner in d^2 from the highest term: coefficients (-1)^k / (2k)! and / (2k+1)!.
+    c = 1.0 / 87178291200.0 - d2 * c, s = 1.0 / 1307674368000.0 - d2 * s;   // 14!, 15!
+    c = 1.0 / 479001600.0 - d2 * c, s = 1.0 / 6227020800.0 - d2 * s;        // 12!, 13!
+    c = 1.0 / 3628800.0 - d2 * c, s = 1.0 / 39916800.0 - d2 * s;            // 10!, 11!
+    c = 1.0 / 40320.0 - d2 * c, s = 1.0 / 362880.0 - d2 * s;                // 8!, 9!
+    c = 1.0 / 720.0 - d2 * c, s = 1.0 / 5040.0 - d2 * s;                    // 6!, 7!
+    c = 1.0 / 24.0 - d2 * c, s = 1.0 / 120.0 - d2 * s;                      // 4!, 5!
+    c = 0.5 - d2 * c, s = 1.0 / 6.0 - d2 * s;                               // 2!, 3!
+    cos_out[r] = 1.0 - d2 * c;
+    sin_out[r] = d * (1.0 - d2 * s);
+  }
+}
+
+}  // namespace
+
+// Adds samples to the chunk each falls in, in batches of at most kBatch samples of one chunk
+// whose angles lie within kMaxBatchTurnRad of the batch's first: one sincos per batch, then
+// z = e^{i theta_0} e^{i (theta - theta_0)} per sample from the series above, then z^k by
+// repeated multiplication, k = 2..2H. The samples are taken kLanes at a time with one
+// accumulator per lane and order (lanes past the batch's end carry z = 0, y = 0), so that
+// every inner loop is a fixed-width element-wise loop the compiler vectorises.
 void HarmonicEstimator::accumulate(std::span<const double> t, std::span<const double> e,
                                    std::span<const double> theta, double chunk_s,
-                                   std::vector<Chunk>& into, double e_ref) const {
-  const int h = options_.harmonic_count;
-  const Eigen::Index p = 1 + 2 * h;
-  constexpr Eigen::Index kBlock = 256;
-  Eigen::MatrixXd x(kBlock, p);
-  Eigen::VectorXd y(kBlock);
-  Eigen::Index row = 0;
-  auto flush = [&] {
-    if (row == 0) return;
-    Normal& s = into.back().sums;
-    const auto xb = x.topRows(row);
-    s.ata.selfadjointView<Eigen::Lower>().rankUpdate(xb.transpose());
-    s.atb.noalias() += xb.transpose() * y.head(row);
-    row = 0;
-  };
-  for (std::size_t i = 0; i < t.size(); ++i) {
+                                   ChunkList& into, double e_ref) const {
+  constexpr std::size_t kLanes = 8;
+  const auto h = std::size_t(options_.harmonic_count);
+  alignas(64) double delta[kBatch], c1[kBatch], s1[kBatch], y[kBatch];
+  // Per order k and lane: sum Re z^k, Im z^k (k < 2H) and y Re z^k, y Im z^k (k < H).
+  alignas(64) double zre[2 * kMaxHarmonics][kLanes], zim[2 * kMaxHarmonics][kLanes];
+  alignas(64) double yre[kMaxHarmonics][kLanes], yim[kMaxHarmonics][kLanes];
+  std::size_t i = 0;
+  while (i < t.size()) {
     const long key = long(std::floor(t[i] / chunk_s));
     if (into.empty() || into.back().key != key) {
-      flush();
       Chunk c;
       c.key = key, c.t_first_s = t[i], c.theta_first_rad = theta[i];
-      c.sums.ata = Eigen::MatrixXd::Zero(p, p);
-      c.sums.atb = Eigen::VectorXd::Zero(p);
+      c.sums = Sums(int(h));
       into.push_back(std::move(c));
     }
     Chunk& c = into.back();
-    c.t_last_s = t[i], c.theta_last_rad = theta[i];
-    const std::complex<double> z1(std::cos(theta[i]), std::sin(theta[i]));
-    std::complex<double> z = z1;  // e^{i n theta} by repeated multiplication
-    x(row, 0) = 1.0;
-    for (int n = 1; n <= h; ++n) {
-      x(row, 2 * n - 1) = z.imag();
-      x(row, 2 * n) = z.real();
-      z *= z1;
+    const double theta0 = theta[i];
+    std::size_t j = i + 1;
+    while (j < t.size() && j - i < kBatch && std::abs(theta[j] - theta0) <= kMaxBatchTurnRad &&
+           long(std::floor(t[j] / chunk_s)) == key)
+      ++j;
+    const std::size_t m = j - i, padded = (m + kLanes - 1) / kLanes * kLanes;
+    for (std::size_t r = 0; r < m; ++r) delta[r] = theta[i + r] - theta0;
+    unit_phasors(delta, c1, s1, m);
+    const double cos0 = std::cos(theta0), sin0 = std::sin(theta0);
+    double sum_y = 0, sum_yy = 0;
+    for (std::size_t r = 0; r < m; ++r) {
+      const double dc = c1[r], ds = s1[r];
+      c1[r] = cos0 * dc - sin0 * ds;
+      s1[r] = sin0 * dc + cos0 * ds;
+      y[r] = e[i + r] - e_ref;
+      sum_y += y[r], sum_yy += y[r] * y[r];
     }
-    y(row) = e[i] - e_ref;
-    c.sums.yy += y(row) * y(row);
-    ++c.sums.n;
-    if (++row == kBlock) flush();
+    for (std::size_t r = m; r < padded; ++r) c1[r] = s1[r] = y[r] = 0;
+    for (std::size_t k = 0; k < 2 * h; ++k)
+      for (std::size_t l = 0; l < kLanes; ++l) zre[k][l] = zim[k][l] = 0;
+    for (std::size_t k = 0; k < h; ++k)
+      for (std::size_t l = 0; l < kLanes; ++l) yre[k][l] = yim[k][l] = 0;
+    for (std::size_t r = 0; r < padded; r += kLanes) {
+      alignas(64) double ar[kLanes], ai[kLanes], br[kLanes], bi[kLanes], yl[kLanes];
+      for (std::size_t l = 0; l < kLanes; ++l) {
+        ar[l] = br[l] = c1[r + l], ai[l] = bi[l] = s1[r + l], yl[l] = y[r + l];
+      }
+      for (std::size_t k = 0; k < 2 * h; ++k) {  // br + i bi = z^(k+1)
+        for (std::size_t l = 0; l < kLanes; ++l) zre[k][l] += br[l], zim[k][l] += bi[l];
+        if (k < h)
+          for (std::size_t l = 0; l < kLanes; ++l) yre[k][l] += yl[l] * br[l], yim[k][l] += yl[l] * bi[l];
+        for (std::size_t l = 0; l < kLanes; ++l) {
+          const double nr = br[l] * ar[l] - bi[l] * ai[l];
+          bi[l] = br[l] * ai[l] + bi[l] * ar[l];
+          br[l] = nr;
+        }
+      }
+    }
+    Sums& s = c.sums;
+    s.n += m, s.y += sum_y, s.yy += sum_yy;
+    for (std::size_t k = 0; k < 2 * h; ++k)
+      for (std::size_t l = 0; l < kLanes; ++l) s.z_re[k] += zre[k][l], s.z_im[k] += zim[k][l];
+    for (std::size_t k = 0; k < h; ++k)
+      for (std::size_t l = 0; l < kLanes; ++l) s.yz_re[k] += yre[k][l], s.yz_im[k] += yim[k][l];
+    c.t_last_s = t[j - 1], c.theta_last_rad = theta[j - 1];
+    i = j;
   }
-  flush();
 }
 
 // After Chunk's definition: the constructor destroys chunks_ when it throws, which needs
 // Chunk complete (clang refuses it before; GCC happened to accept).
 HarmonicEstimator::HarmonicEstimator(HarmonicOptions options)
-    : options_(options), window_(options.window_s) {}
+    : options_(options),
+      window_(options.window_s + options.chunk_s, options.rate,
+              options.max_samples > 0 ? options.max_samples : options.rate.max_samples(options.window_s + options.chunk_s)) {
+  assert(options_.harmonic_count >= 1 && options_.harmonic_count <= kMaxHarmonics);
+}
 HarmonicEstimator::~HarmonicEstimator() = default;
 HarmonicEstimator::HarmonicEstimator(const HarmonicEstimator&) = default;
 HarmonicEstimator::HarmonicEstimator(HarmonicEstimator&&) noexcept = default;
@@ -141,7 +226,6 @@ HarmonicEstimate HarmonicEstimator::estimate(const RotationTracker& rotation) {
     auto it = std::lower_bound(w.begin(), w.end(), from,
                                [](const TimedSample& s, double x) { return s.t_s < x; });
     if (accumulated_to_s_ && it != w.end() && it->t_s == *accumulated_to_s_) ++it;
-    if (chunks_.empty()) e_ref_mm_ = it != w.end() ? it->value : 0.0;
     std::vector<double>& t = scratch_t_;
     std::vector<double>& e = scratch_e_;
     std::vector<double>& theta = scratch_theta_;
@@ -150,11 +234,15 @@ HarmonicEstimate HarmonicEstimator::estimate(const RotationTracker& rotation) {
     theta.resize(t.size());
     rotation.angles_rad(t, theta);
     // Angles are known up to the tracker's newest sample: the rest waits for the next call.
-    const auto known = std::size_t(std::find_if(theta.begin(), theta.end(),
-                                                [](double a) { return std::isnan(a); }) - theta.begin());
-    accumulate(std::span(t).first(known), std::span(e).first(known), std::span(theta).first(known),
-               options_.chunk_s, chunks_, e_ref_mm_);
-    if (known > 0) accumulated_to_s_ = t[known - 1];
+    // Samples older than the tracker's history (before the first known angle) never get one.
+    const auto is_nan = [](double a) { return std::isnan(a); };
+    const auto first = std::size_t(std::find_if_not(theta.begin(), theta.end(), is_nan) - theta.begin());
+    const auto known = std::size_t(std::find_if(theta.begin() + std::ptrdiff_t(first), theta.end(), is_nan) -
+                                   theta.begin()) - first;
+    if (chunks_.empty() && known > 0) e_ref_mm_ = e[first];
+    accumulate(std::span(t).subspan(first, known), std::span(e).subspan(first, known),
+               std::span(theta).subspan(first, known), options_.chunk_s, chunks_, e_ref_mm_);
+    if (known > 0) accumulated_to_s_ = t[first + known - 1];
   }
   // Chunks that start within the window of the newest accumulated sample.
   if (!chunks_.empty()) {
@@ -169,13 +257,124 @@ HarmonicEstimate HarmonicEstimator::estimate(const RotationTracker& rotation) {
     return r;
   }
   // Half the robust peak-to-peak over the same samples.
-  auto first = std::lower_bound(w.begin(), w.end(), r.t_start_s,
-                                [](const TimedSample& s, double x) { return s.t_s < x; });
-  std::vector<double>& v = scratch_e_;
-  v.clear();
-  for (; first != w.end() && first->t_s <= r.t_end_s; ++first) v.push_back(first->value);
-  r.deflection = robust_half_peak_to_peak_in_place(v, options_.robust_quantile);
+  r.deflection = chunk_deflection();
   return r;
+}
+
+namespace {
+
+// The keep smallest (ascending) and keep largest (descending) values of the samples
+// [first, last), keep <= their count, in one pass with a bounded heap per side: after the
+// first keep, a value enters a heap only when it beats its top, which for samples in any
+// order happens about keep ln(m / keep) times, so the pass is nearly branch-predictable.
+template <typename It>
+void extremes(It first, It last, std::size_t keep, std::vector<double>& low, std::vector<double>& high) {
+  low.clear(), high.clear();
+  auto it = first;
+  for (std::size_t i = 0; i < keep; ++i, ++it) low.push_back(it->value), high.push_back(it->value);
+  std::make_heap(low.begin(), low.end());                    // greatest of the smallest on top
+  std::make_heap(high.begin(), high.end(), std::greater<>()); // least of the largest on top
+  for (; it != last; ++it) {
+    const double v = it->value;
+    if (v < low.front()) {
+      std::pop_heap(low.begin(), low.end());
+      low.back() = v;
+      std::push_heap(low.begin(), low.end());
+    }
+    if (v > high.front()) {  // not `else`: when keep > m / 2 the two lists overlap
+      std::pop_heap(high.begin(), high.end(), std::greater<>());
+      high.back() = v;
+      std::push_heap(high.begin(), high.end(), std::greater<>());
+    }
+  }
+  std::sort_heap(low.begin(), low.end());                     // ascending
+  std::sort_heap(high.begin(), high.end(), std::greater<>()); // descending
+}
+
+// The rank-th (0-based) value of the union of sorted lists (ascending for sign = +1, the
+// lists and the order negated for sign = -1), by a k-way merge whose next value is a plain
+// arg-min over the lists' heads: with a few dozen lists a branch-free scan beats a heap.
+template <typename Chunk>
+double merged_rank(const std::vector<const Chunk*>& chunks, std::vector<double> Chunk::*list,
+                   std::size_t rank, double sign, std::vector<double>& heads,
+                   std::vector<std::size_t>& next) {
+  const std::size_t n = chunks.size();
+  const double inf = std::numeric_limits<double>::infinity();
+  heads.assign(n, inf), next.assign(n, 0);
+  for (std::size_t k = 0; k < n; ++k)
+    if (!(chunks[k]->*list).empty()) heads[k] = sign * (chunks[k]->*list)[0];
+  // Padded to a multiple of 4 with +inf: the minimum is taken in four independent lanes.
+  heads.resize((n + 3) / 4 * 4, inf);
+  for (;;) {
+    double m0 = inf, m1 = inf, m2 = inf, m3 = inf;
+    for (std::size_t k = 0; k < heads.size(); k += 4) {
+      m0 = std::min(m0, heads[k]), m1 = std::min(m1, heads[k + 1]);
+      m2 = std::min(m2, heads[k + 2]), m3 = std::min(m3, heads[k + 3]);
+    }
+    const double least = std::min(std::min(m0, m1), std::min(m2, m3));
+    if (rank-- == 0) return sign * least;
+    std::size_t best = 0;
+    while (heads[best] != least) ++best;
+    const std::vector<double>& l = chunks[best]->*list;
+    heads[best] = ++next[best] < l.size() ? sign * l[next[best]] : inf;
+  }
+}
+
+}  // namespace
+
+// (Q(1 - q) - Q(q)) / 2 of the window's samples of the fit's chunks, the same order
+// statistics as robust_half_peak_to_peak_in_place, from each chunk's extreme values: the
+// r-th smallest of all samples is the r-th smallest of the union of every chunk's r + 1
+// smallest (and likewise from the top). A chunk's lists are taken again only when its
+// sample count changed (the newest, still filling; the oldest, leaving the window) or more
+// are needed; a publish then partitions one or two chunks' samples, not the whole window.
+// The sample window keeps window_s + chunk_s, so that the oldest chunk of the fit is whole.
+DeflectionAmplitude HarmonicEstimator::chunk_deflection() {
+  const auto& w = window_.samples();
+  const auto before = [](const TimedSample& s, double x) { return s.t_s < x; };
+  const auto after = [](double x, const TimedSample& s) { return x < s.t_s; };
+  // The window's samples of each chunk: all it summed, unless the window's front (time or
+  // sample bound) has passed its first sample.
+  const double front_s = w.empty() ? std::numeric_limits<double>::infinity() : w.front().t_s;
+  const auto in_window = [&](const Chunk& c) {
+    if (front_s <= c.t_first_s) return c.sums.n;
+    return std::size_t(std::upper_bound(w.begin(), w.end(), c.t_last_s, after) -
+                       std::lower_bound(w.begin(), w.end(), c.t_first_s, before));
+  };
+  std::size_t total = 0;
+  for (const Chunk& c : chunks_) total += in_window(c);
+  DeflectionAmplitude d;
+  d.sample_count = total;
+  if (total < 8) {
+    d.reason = "fewer than 8 samples";
+    return d;
+  }
+  const double q = options_.robust_quantile;
+  const auto rank_lo = std::size_t(std::lround(q * double(total - 1)));
+  const auto rank_hi = std::size_t(std::lround((1 - q) * double(total - 1)));
+  const std::size_t need_low = rank_lo + 1, need_high = total - rank_hi;
+  const std::size_t need = std::max(need_low, need_high);
+  std::vector<const Chunk*> lists;
+  for (Chunk& c : chunks_) {
+    const std::size_t m = in_window(c);
+    if (m == 0) continue;
+    if (c.extremes_of != m || c.low.size() < std::min(m, need_low) ||
+        c.high.size() < std::min(m, need_high)) {
+      // A quarter more than needed now, so a slowly growing window does not retake them.
+      const std::size_t keep = std::min(m, need + need / 4 + 2);
+      const auto first = std::lower_bound(w.begin(), w.end(), c.t_first_s, before);
+      extremes(first, first + std::ptrdiff_t(m), keep, c.low, c.high);
+      c.extremes_of = m;
+    }
+    lists.push_back(&c);
+  }
+  std::vector<double> heads;
+  std::vector<std::size_t> next;
+  const double low = merged_rank(lists, &Chunk::low, rank_lo, 1.0, heads, next);
+  const double high = merged_rank(lists, &Chunk::high, total - 1 - rank_hi, -1.0, heads, next);
+  d.amplitude_mm = 0.5 * (high - low);
+  d.valid = true;
+  return d;
 }
 
 HarmonicEstimate HarmonicEstimator::estimate_at_rotation_hz(double f) const {
@@ -192,7 +391,7 @@ HarmonicEstimate HarmonicEstimator::estimate_at_rotation_hz(double f) const {
     t.push_back(s.t_s), e.push_back(s.value);
     theta.push_back(2 * std::numbers::pi * f * (s.t_s - t_end));
   }
-  std::vector<Chunk> whole;  // the window as one chunk
+  ChunkList whole;  // the window as one chunk
   const double e_ref = e[e.size() / 2];
   accumulate(t, e, theta, 1e300, whole, e_ref);
   HarmonicEstimate r = solve(whole, e_ref, RotationSource::kSpectrum);
@@ -202,16 +401,16 @@ HarmonicEstimate HarmonicEstimator::estimate_at_rotation_hz(double f) const {
 
 // With the model.md convention a sin(n theta + phi) = a cos(phi) sin(n theta) + a sin(phi)
 // cos(n theta): a_n = hypot(A_n, B_n), phi_n = atan2(B_n, A_n).
-HarmonicEstimate HarmonicEstimator::solve(const std::vector<Chunk>& chunks, double e_ref,
+HarmonicEstimate HarmonicEstimator::solve(const ChunkList& chunks, double e_ref,
                                           RotationSource source) const {
   HarmonicEstimate r;
   r.angle_source = source;
   if (chunks.empty()) return r;
   const Eigen::Index p = 1 + 2 * options_.harmonic_count;
-  Eigen::MatrixXd ata = Eigen::MatrixXd::Zero(p, p);
-  Eigen::VectorXd atb = Eigen::VectorXd::Zero(p);
-  double yy = 0;
-  for (const Chunk& c : chunks) ata += c.sums.ata, atb += c.sums.atb, yy += c.sums.yy, r.sample_count += c.sums.n;
+  const int h = options_.harmonic_count;
+  Sums sum(h);
+  for (const Chunk& c : chunks) sum.add(c.sums);
+  r.sample_count = sum.n;
   r.t_start_s = chunks.front().t_first_s, r.t_end_s = chunks.back().t_last_s;
   r.turns = std::abs(chunks.back().theta_last_rad - chunks.front().theta_first_rad) / (2 * std::numbers::pi);
   if (r.t_end_s > r.t_start_s) r.rotation_hz = r.turns / (r.t_end_s - r.t_start_s);
@@ -223,14 +422,42 @@ HarmonicEstimate HarmonicEstimator::solve(const std::vector<Chunk>& chunks, doub
     r.reason = "the window covers fewer revolutions than min_turns";
     return r;
   }
-  const Eigen::MatrixXd normal = ata.selfadjointView<Eigen::Lower>();
-  const Eigen::LDLT<Eigen::MatrixXd> ldlt(normal);
+  // The normal equations X'X beta = X'y of the regressors [1, sin n theta, cos n theta],
+  // from the power sums S_k = sum e^{i k theta} (S_0 = N, S_-k = conj S_k):
+  //   sum sin n sin m = [Re S_{n-m} - Re S_{n+m}] / 2,  sum cos n cos m = [Re S_{n-m} + Re S_{n+m}] / 2,
+  //   sum sin n cos m = [Im S_{n+m} + Im S_{n-m}] / 2.
+  const auto re = [&](int k) { return k == 0 ? double(sum.n) : sum.z_re[std::size_t(std::abs(k) - 1)]; };
+  const auto im = [&](int k) {
+    return k == 0 ? 0.0 : (k > 0 ? 1.0 : -1.0) * sum.z_im[std::size_t(std::abs(k) - 1)];
+  };
+  // Stack storage up to H = 20 (41 x 41): no allocation per publish.
+  using Normal = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 2 * kMaxHarmonics + 1, 2 * kMaxHarmonics + 1>;
+  using Rhs = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 2 * kMaxHarmonics + 1, 1>;
+  Normal normal(p, p);
+  Rhs atb(p);
+  normal(0, 0) = double(sum.n);
+  atb(0) = sum.y;
+  for (int n = 1; n <= h; ++n) {
+    const Eigen::Index sn = 2 * n - 1, cn = 2 * n;
+    normal(sn, 0) = normal(0, sn) = im(n);
+    normal(cn, 0) = normal(0, cn) = re(n);
+    atb(sn) = sum.yz_im[std::size_t(n - 1)];
+    atb(cn) = sum.yz_re[std::size_t(n - 1)];
+    for (int m = 1; m <= h; ++m) {
+      const Eigen::Index sm = 2 * m - 1, cm = 2 * m;
+      normal(sn, sm) = 0.5 * (re(n - m) - re(n + m));
+      normal(cn, cm) = 0.5 * (re(n - m) + re(n + m));
+      normal(sn, cm) = normal(cm, sn) = 0.5 * (im(n + m) + im(n - m));
+    }
+  }
+  const double yy = sum.yy;
+  const Eigen::LDLT<Normal> ldlt(normal);
   const auto d = ldlt.vectorD();
   if (ldlt.info() != Eigen::Success || !(d.minCoeff() > 1e-9 * d.maxCoeff())) {
     r.reason = "the angles in the window do not separate the harmonics (ill-conditioned fit)";
     return r;
   }
-  const Eigen::VectorXd beta = ldlt.solve(atb);
+  const Rhs beta = ldlt.solve(atb);
   r.offset_mm = beta(0) + e_ref;
   for (int n = 1; n <= options_.harmonic_count; ++n) {
     const double a = beta(2 * n - 1), b = beta(2 * n);

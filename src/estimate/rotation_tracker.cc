@@ -47,6 +47,7 @@ RotationTracker::RotationTracker(RotationTrackerOptions options) : options_(opti
 
 void RotationTracker::add_knot(double t, double s, double c, bool gap_before) {
   if (gap_before) knots_.clear();  // the angle across a gap is unknown: start a new stretch
+  if (knots_.empty()) stretch_start_s_ = t, resum_ = true;
   knots_.push_back({t, s, c});
   // Keep one knot older than the history so that its whole span can be interpolated.
   const double oldest = t - options_.history_s;
@@ -76,7 +77,7 @@ PushResult RotationTracker::push_position(double t0, double dt, std::span<const 
     Knot& k = knots_.back();
     if (t - k.t_s > options_.max_gap_s) return add_knot(t, v, 0.0, true);
     const double c = (v - k.position_m) / (t - k.t_s);  // mean speed over the step
-    if (knots_.size() == 1) k.speed_m_per_s = c;
+    if (knots_.size() == 1) k.speed_m_per_s = c, resum_ = true;  // a summed knot changed
     add_knot(t, v, c, false);
   });
 }
@@ -101,20 +102,80 @@ std::optional<double> RotationTracker::angle_rad(double t) const {
   return position_between(*(it - 1), *it, t) / options_.wheel_radius_m;
 }
 
+// Per knot interval, theta = c0 + tau (c1 + tau c2) with the coefficients of
+// position_between divided by R, taken once per interval rather than once per sample.
 void RotationTracker::angles_rad(std::span<const double> t, std::span<double> out) const {
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  std::size_t k = 1;
-  for (std::size_t i = 0; i < t.size() && i < out.size(); ++i) {
-    out[i] = nan;
-    if (knots_.size() < 2 || t[i] < knots_.front().t_s || t[i] > knots_.back().t_s) continue;
-    while (k + 1 < knots_.size() && knots_[k].t_s < t[i]) ++k;  // knots_[k-1] <= t <= knots_[k]
-    out[i] = position_between(knots_[k - 1], knots_[k], t[i]) / options_.wheel_radius_m;
+  const std::size_t count = std::min(t.size(), out.size());
+  if (knots_.size() < 2) {
+    std::fill_n(out.begin(), count, nan);
+    return;
+  }
+  const double inv_r = 1 / options_.wheel_radius_m;
+  const double first_t = knots_.front().t_s, last_t = knots_.back().t_s;
+  // The interval's knots a, b: a->t_s <= t <= b->t_s, found by bisection for the first
+  // sample (the history holds thousands of knots; new samples are at its end), then stepped.
+  const auto last = knots_.end() - 1;
+  auto b = knots_.begin() + 1;
+  if (count > 0 && t[0] > first_t)
+    b = std::max(b, std::min(last, std::lower_bound(knots_.begin(), knots_.end(), t[0],
+                                                    [](const Knot& k, double x) { return k.t_s < x; })));
+  auto a = b - 1;
+  double t_a = 0, t_b = -INFINITY, c0 = 0, c1 = 0, c2 = 0;
+  for (std::size_t i = 0; i < count; ++i) {
+    const double ti = t[i];
+    if (!(ti >= first_t) || ti > last_t) {
+      out[i] = nan;
+      continue;
+    }
+    if (ti > t_b) {
+      while (b != last && b->t_s < ti) a = b, ++b;
+      const Knot& ka = *a;
+      const Knot& kb = *b;
+      const double span = kb.t_s - ka.t_s;
+      t_a = ka.t_s, c0 = ka.position_m * inv_r;
+      if (source_ == RotationSource::kSpeed) {
+        c1 = ka.speed_m_per_s * inv_r, c2 = (kb.speed_m_per_s - ka.speed_m_per_s) / (2 * span) * inv_r;
+      } else {
+        c1 = (kb.position_m - ka.position_m) / span * inv_r, c2 = 0;
+      }
+      t_b = kb.t_s;
+    }
+    const double tau = ti - t_a;
+    out[i] = c0 + tau * (c1 + tau * c2);
   }
 }
 
 std::optional<double> RotationTracker::continuous_since_s() const {
   if (knots_.empty()) return std::nullopt;
-  return knots_.front().t_s;
+  return stretch_start_s_;
+}
+
+// The slope sums over the knots within accel_window_s of the newest: the newest added, the
+// ones that left the window subtracted, in x = t - origin and s - s_origin. Every
+// kResumKnots knots (or when the knots changed under them) they are summed afresh around
+// the newest knot, so that rounding cannot drift and x stays small.
+void RotationTracker::slide_window() {
+  constexpr std::size_t kResumKnots = 64;
+  const Knot& last = knots_.back();
+  const double from = last.t_s - options_.accel_window_s;
+  const auto term = [this](const Knot& k, double sign) {
+    const double x = k.t_s - origin_t_s_, c = k.speed_m_per_s, p = k.position_m - origin_position_m_;
+    window_.n += sign, window_.x += sign * x, window_.xx += sign * x * x;
+    window_.c += sign * c, window_.xc += sign * x * c, window_.s += sign * p, window_.xs += sign * x * p;
+  };
+  if (window_count_ > knots_.size() - 1) resum_ = true;  // the history cut into the window
+  if (resum_ || ++since_resum_ >= kResumKnots) {
+    window_ = {};
+    origin_t_s_ = last.t_s, origin_position_m_ = last.position_m;
+    window_count_ = 0;
+    for (auto it = knots_.rbegin(); it != knots_.rend() && it->t_s >= from; ++it) term(*it, 1), ++window_count_;
+    resum_ = false, since_resum_ = 0;
+    return;
+  }
+  term(last, 1), ++window_count_;
+  while (window_count_ > 0 && knots_[knots_.size() - window_count_].t_s < from)
+    term(knots_[knots_.size() - window_count_], -1), --window_count_;
 }
 
 void RotationTracker::update_state() {
@@ -125,14 +186,9 @@ void RotationTracker::update_state() {
   s.angle_rad = last.position_m / options_.wheel_radius_m;
   // Least-squares slopes over the window: of the knot speeds (dc/dt) and of the positions
   // (c, used for the position source, whose knot speeds are step differences).
-  const double from = last.t_s - options_.accel_window_s;
-  double n = 0, st = 0, stt = 0, sc = 0, stc = 0, ss = 0, sts = 0;
-  for (auto it = knots_.rbegin(); it != knots_.rend() && it->t_s >= from; ++it) {
-    const double x = it->t_s - last.t_s;
-    n += 1, st += x, stt += x * x;
-    sc += it->speed_m_per_s, stc += x * it->speed_m_per_s;
-    ss += it->position_m, sts += x * it->position_m;
-  }
+  slide_window();
+  const SlopeSums& w = window_;
+  const double n = w.n, st = w.x, stt = w.xx, sc = w.c, stc = w.xc, ss = w.s, sts = w.xs;
   const double det = n * stt - st * st;
   const bool fit = n >= 2 && det > 0;
   s.accel_m_per_s2 = fit ? (n * stc - st * sc) / det : 0.0;

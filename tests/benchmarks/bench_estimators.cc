@@ -1,6 +1,8 @@
 // Throughput of the live estimators in samples per second per core, at the daemon's rates:
 // deflection 500 Hz in 0.1 s blocks, speed 50 Hz, pressures 4 x 50 Hz, estimates published
-// at 1 Hz. Baseline: copying the same samples into the sliding window and nothing else.
+// at 1 Hz. Baselines measured in the same run: copying the same samples into the sliding
+// window and nothing else, and the groove-harmonic fit as it was (rank updates of the full
+// design matrix, quantiles over the whole window: tests/estimate/reference_harmonic_fit.h).
 // The daemon's whole sensor load is a few thousand samples/s: cost = load / throughput.
 #include <benchmark/benchmark.h>
 
@@ -14,6 +16,7 @@
 #include "catenary/estimate/harmonic_estimator.h"
 #include "catenary/estimate/rotation_tracker.h"
 #include "catenary/estimate/tension_estimator.h"
+#include "../estimate/reference_harmonic_fit.h"
 
 namespace {
 
@@ -61,12 +64,13 @@ void BM_BaselineCopyIntoWindow(benchmark::State& state) {
 BENCHMARK(BM_BaselineCopyIntoWindow);
 
 // Speed and deflection pushed per block, the 11-parameter fit over 20 s (10^4 samples)
-// published every 1 s: items are deflection samples.
-void BM_HarmonicEstimatorPushAndPublish(benchmark::State& state) {
+// published every 1 s: items are deflection samples. The same loop for the estimator and
+// for the reference fit it replaced (the baseline of the speed-up).
+template <typename Fit>
+void push_and_publish(benchmark::State& state, Fit groove) {
   RotationTrackerOptions o;
   o.wheel_radius_m = kRadiusM;
   RotationTracker rotation(o);
-  HarmonicEstimator groove;
   const std::vector<double> speed(kSpeedPerBlock + 1, kSpeedMPerS);
   int b = 0;
   // Warm up to a full window.
@@ -83,7 +87,22 @@ void BM_HarmonicEstimatorPushAndPublish(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * kDeflectionPerBlock);
 }
+void BM_HarmonicEstimatorPushAndPublish(benchmark::State& state) {
+  push_and_publish(state, HarmonicEstimator());
+}
 BENCHMARK(BM_HarmonicEstimatorPushAndPublish);
+// Baseline: the rank-update fit with its sums kept per chunk (as the estimator was, on the
+// corrected tracker), the same window of samples.
+void BM_BaselineReferenceHarmonicFitPushAndPublish(benchmark::State& state) {
+  push_and_publish(state, catenary::testing::ReferenceHarmonicFit({}, HarmonicOptions{}.window_s + 1.0));
+}
+BENCHMARK(BM_BaselineReferenceHarmonicFitPushAndPublish);
+// Baseline: the same fit summing the whole window at every publish, which is what the
+// daemon ran once the tracker's 120 s history was full (the 0.86 M samples/s).
+void BM_BaselineReferenceBatchFitPushAndPublish(benchmark::State& state) {
+  push_and_publish(state, catenary::testing::ReferenceHarmonicFit({}, 0, true));
+}
+BENCHMARK(BM_BaselineReferenceBatchFitPushAndPublish);
 
 // Half the robust peak-to-peak alone (two nth_element over 10^4 samples) at 1 Hz.
 void BM_DeflectionAmplitudePublish(benchmark::State& state) {

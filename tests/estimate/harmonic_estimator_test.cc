@@ -5,8 +5,10 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <random>
 
 #include "catenary/model/resonance.h"
+#include "reference_harmonic_fit.h"
 #include "synthetic.h"
 
 namespace catenary::estimate {
@@ -170,6 +172,55 @@ TEST(HarmonicEstimator, IncrementalPublishingEqualsOneFitOfTheWindow) {
     EXPECT_NEAR(last.harmonic(n)->phase_rad, ref.harmonic(n)->phase_rad, 1e-7);
   }
   EXPECT_NEAR(last.harmonic(2)->amplitude_mm, 2.0, 0.02);
+}
+
+// The power sums give the normal equations of the full design matrix: along the paper's
+// trip (ramps, cruise, a 25 s window that slides), published every second, the fit equals
+// the rank-update fit of the reference implementation to rounding, over the same samples,
+// and the chunked quantiles give the very same order statistics as sorting the window.
+// Rounding: the normal equations of 10^4 rows are summed in another order, a relative
+// 1e-15 on each entry; the condition number of the 11 x 11 system over whole turns is
+// about 2, so 1e-9 mm on amplitudes (and 1e-9 rad on phases of amplitudes >= 0.3 mm) is
+// loose by orders of magnitude while still catching any wrong Gram term.
+TEST(HarmonicEstimator, PowerSumsGiveTheReferenceFitToRounding) {
+  const auto profile = model::SpeedProfile::trapezoidal(testing::paper_trip_profile());
+  const HarmonicOptions options{.window_s = 25, .harmonic_count = 6};
+  auto rotation = testing::paper_tracker();
+  HarmonicEstimator fast(options);
+  // The same samples kept: the estimator's window is window_s + chunk_s (its oldest chunk whole).
+  testing::ReferenceHarmonicFit reference(options, options.window_s + options.chunk_s);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, kSigmaMm);
+  const auto truth = paper_like(3.0);
+  int compared = 0;
+  for (int b = 0; b < 900; ++b) {  // 90 s in 0.1 s blocks, as testing::feed sends them
+    const double t0 = b * 0.1;
+    std::vector<double> c(6), e(50);
+    for (int i = 0; i <= 5; ++i) c[std::size_t(i)] = profile.at(t0 + i * 0.02).speed_m_per_s;
+    rotation.push_speed(b > 0 ? t0 + 0.02 : t0, 0.02, std::span<const double>(c).subspan(b > 0 ? 1 : 0));
+    for (int i = 0; i < 50; ++i)
+      e[std::size_t(i)] = testing::groove_mm(truth, profile.at(t0 + i * 0.002).position_m / kPaperRadiusM) + noise(rng);
+    ASSERT_TRUE(fast.push(t0, 0.002, e).ok());
+    reference.push(t0, 0.002, e);
+    if (b % 10 != 9) continue;
+    const HarmonicEstimate x = fast.estimate(rotation), ref = reference.estimate(rotation);
+    ASSERT_EQ(x.valid, ref.valid) << "t " << t0 << ": " << x.reason << " / " << ref.reason;
+    EXPECT_EQ(x.sample_count, ref.sample_count);
+    EXPECT_EQ(x.t_start_s, ref.t_start_s);
+    EXPECT_EQ(x.deflection.amplitude_mm, ref.deflection.amplitude_mm) << "t " << t0;
+    if (!x.valid) continue;
+    ++compared;
+    EXPECT_NEAR(x.offset_mm, ref.offset_mm, 1e-9);
+    EXPECT_NEAR(x.residual_rms_mm, ref.residual_rms_mm, 1e-9);
+    for (int n = 1; n <= 6; ++n) {
+      EXPECT_NEAR(x.harmonic(n)->amplitude_mm, ref.harmonic(n)->amplitude_mm, 1e-9) << "n " << n;
+      if (ref.harmonic(n)->amplitude_mm >= 0.3) {
+        EXPECT_NEAR(testing::phase_error_rad(x.harmonic(n)->phase_rad, ref.harmonic(n)->phase_rad), 0.0, 1e-9);
+      }
+    }
+  }
+  // 2 turns (28.3 m) are covered 8.7 s into the 0.75 m/s^2 ramp: valid from the 9th publish.
+  EXPECT_GE(compared, 80);
 }
 
 TEST(HarmonicEstimator, NaNAndNonIncreasingTimesAreRefusedWithAReason) {

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
 
 #include "catenary/model/speed_profile.h"
 #include "synthetic.h"
@@ -98,6 +99,48 @@ TEST(RotationTracker, AGapBreaksTheAngleAndStartsANewStretch) {
   ASSERT_TRUE(r.continuous_since_s());
   EXPECT_DOUBLE_EQ(*r.continuous_since_s(), 5.0);
   ASSERT_TRUE(r.angle_rad(5.5));
+}
+
+// The stretch's start stays put while old angles leave the history (a caller keeps its sums
+// across publishes only while it does), and angles older than the history are not given.
+TEST(RotationTracker, TheStretchOutlivesItsHistory) {
+  RotationTrackerOptions o = testing::paper_tracker().options();
+  o.history_s = 10;
+  RotationTracker r(o);
+  const std::vector<double> c(50, 9.47);
+  for (int s = 0; s < 30; ++s) r.push_speed(s + (s ? 0.02 : 0.0), 0.02, std::span(c).subspan(s ? 1 : 0));
+  ASSERT_TRUE(r.continuous_since_s());
+  EXPECT_DOUBLE_EQ(*r.continuous_since_s(), 0.0);
+  EXPECT_FALSE(r.angle_rad(5.0));
+  ASSERT_TRUE(r.angle_rad(25.0));
+  EXPECT_NEAR(*r.angle_rad(25.0) * kPaperRadiusM, 9.47 * 25.0, 1e-9);
+}
+
+// The slope sums slide (the newest knot added, the expired subtracted, re-summed every 64
+// knots around a new origin): over 2000 s of a noisy speed with a gap, dc/dt stays the least-
+// squares slope of the last accel_window_s of knots computed directly. 1e-9 m/s^2: the
+// direct fit's own rounding at |c| ~ 10 m/s over 50 knots is ~1e-13.
+TEST(RotationTracker, SlidingSlopeEqualsTheDirectFit) {
+  auto r = testing::paper_tracker();
+  std::mt19937 rng(4);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  std::vector<double> ts, cs;
+  double t = 0;
+  for (int i = 0; i < 100000; ++i) {
+    t += (i == 40000) ? 3.0 : 0.02;  // one gap longer than max_gap_s
+    const double c = 8 * std::sin(t / 30) + noise(rng);
+    r.push_speed(t, 0.0, std::span(&c, 1));
+    if (i == 40000) ts.clear(), cs.clear();
+    ts.push_back(t), cs.push_back(c);
+    if (i % 997 != 0) continue;
+    double n = 0, sx = 0, sxx = 0, sy = 0, sxy = 0;
+    for (std::size_t k = ts.size(); k-- > 0 && ts[k] >= t - 1.0;) {
+      const double x = ts[k] - t;
+      n += 1, sx += x, sxx += x * x, sy += cs[k], sxy += x * cs[k];
+    }
+    const double direct = n >= 2 ? (n * sxy - sx * sy) / (n * sxx - sx * sx) : 0.0;
+    ASSERT_NEAR(r.state().accel_m_per_s2, direct, 1e-9) << "t " << t;
+  }
 }
 
 TEST(RotationTracker, PositionStreamGivesAngleAndSpeedWhenThereIsNoSpeedStream) {

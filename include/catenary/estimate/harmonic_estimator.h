@@ -21,8 +21,11 @@ struct HarmonicOptions {
   double min_turns = 2;           // the window must cover this many revolutions
   std::size_t min_samples = 64;
   double robust_quantile = 0.005; // amplitude = (Q(1 - q) - Q(q)) / 2 of the window
-  double chunk_s = 1.0;           // normal-equation sums are kept per chunk of this length;
-                                  // the fit window is the chunks that start within window_s
+  double chunk_s = 1.0;           // the sums are kept per chunk of this length; the fit
+                                  // window is the chunks that start within window_s
+  RateLimits rate = kDeflectionRates;  // blocks at a rate outside these are refused
+  std::size_t max_samples = 0;    // the sample window's bound; 0: derived, the most samples
+                                  // window_s + chunk_s holds at rate.max_hz
   std::optional<std::string> problem() const;
 };
 
@@ -68,14 +71,19 @@ class HarmonicEstimator {
   HarmonicEstimator& operator=(HarmonicEstimator&&) noexcept;
 
   // Deflection samples in mm (interface: in/sheave/<k>/deflection, in/drum/deflection).
+  // Refused (counted in the result, with the reason): NaN, non-increasing times, and blocks
+  // whose rate 1/dt is outside options.rate.
   PushResult push(double t0_s, double dt_s, std::span<const double> deflection_mm);
   PushResult push(double t_s, double deflection_mm) { return push(t_s, 0.0, {&deflection_mm, 1}); }
 
   // The fit over the window against the tracker's angle. Samples newer than the tracker's
   // newest angle, or older than its last gap, are left out (the window then ends earlier).
-  // Each sample enters the normal-equation sums once, when its angle becomes known (kept
-  // per chunk, so expiring samples drop out with their chunk, no subtraction, no drift);
-  // a publish then costs a sum of chunks and one (2H+1)^2 LDLT solve, plus the quantiles.
+  // Each sample enters its chunk's sums once, when its angle becomes known: the power sums
+  // sum_i e^{i k theta_i} (k = 1..2H), which give every Gram term of the normal equations
+  // (sin a sin b = [cos(a - b) - cos(a + b)] / 2, ...), and sum_i y_i e^{i n theta_i}
+  // (n = 1..H). Expiring samples drop out with their chunk: nothing is subtracted, so no
+  // rounding drifts and no re-summation is needed. A publish costs a sum of chunks, one
+  // (2H+1)^2 LDLT solve and the quantiles from per-chunk extreme lists (exact).
   // The tracker must stay the same between calls (a new stretch of angle restarts the sums).
   HarmonicEstimate estimate(const RotationTracker& rotation);
 
@@ -83,21 +91,25 @@ class HarmonicEstimator {
   // without speed or position, with f from rotation_from_spectrum (source kSpectrum).
   HarmonicEstimate estimate_at_rotation_hz(double rotation_hz) const;
 
+  // Half the robust peak-to-peak of every sample in the window (not only the fitted ones).
   DeflectionAmplitude deflection_amplitude() const;
+  // The window's samples, e.g. for the spectrum: the last window_s + chunk_s of them (so
+  // that the oldest chunk of the fit is whole), at most max_samples (docs/estimators.md).
   const SampleWindow& window() const { return window_; }
   const HarmonicOptions& options() const { return options_; }
 
  private:
-  struct Normal;  // sums of the normal equations over some samples
   struct Chunk;
+  struct Sums;
+  using ChunkList = std::vector<Chunk>;
   void accumulate(std::span<const double> t_s, std::span<const double> e_mm,
-                  std::span<const double> theta_rad, double chunk_s, std::vector<Chunk>& into,
+                  std::span<const double> theta_rad, double chunk_s, ChunkList& into,
                   double e_ref_mm) const;
-  HarmonicEstimate solve(const std::vector<Chunk>& chunks, double e_ref_mm,
-                         RotationSource source) const;
+  HarmonicEstimate solve(const ChunkList& chunks, double e_ref_mm, RotationSource source) const;
+  DeflectionAmplitude chunk_deflection();
   HarmonicOptions options_;
   SampleWindow window_;
-  std::vector<Chunk> chunks_;              // ascending in time, of the present angle stretch
+  ChunkList chunks_;                       // ascending in time, of the present angle stretch
   std::optional<double> stretch_start_s_;  // tracker's continuous_since_s for chunks_
   std::optional<double> accumulated_to_s_; // last sample already in chunks_
   double e_ref_mm_ = 0;                    // subtracted from e: keeps sum y^2 small

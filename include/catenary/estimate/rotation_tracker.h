@@ -61,7 +61,8 @@ class RotationTracker {
   // theta at each of the ascending times t_s (NaN where unknown), in one merged pass.
   void angles_rad(std::span<const double> t_s, std::span<double> angle_rad) const;
 
-  // Start of the present continuous stretch of angle (after the last gap), s.
+  // Start of the present continuous stretch of angle (after the last gap), s. It does not
+  // move while the stretch lasts, even once its oldest angles leave the history.
   std::optional<double> continuous_since_s() const;
   RotationState state() const { return state_; }
   const RotationTrackerOptions& options() const { return options_; }
@@ -73,10 +74,20 @@ class RotationTracker {
   void add_knot(double t_s, double position_m, double speed_m_per_s, bool gap_before);
   double position_between(const Knot& a, const Knot& b, double t_s) const;
   void update_state();
+  void slide_window();
 
   RotationTrackerOptions options_;
   RotationSource source_ = RotationSource::kNone;
   std::deque<Knot> knots_;          // only the continuous stretch since the last gap
+  double stretch_start_s_ = 0;      // time of the stretch's first knot
+  // Least-squares sums over the knots of the last accel_window_s (the newest window_count_).
+  struct SlopeSums {
+    double n = 0, x = 0, xx = 0, c = 0, xc = 0, s = 0, xs = 0;
+  };
+  SlopeSums window_;
+  std::size_t window_count_ = 0, since_resum_ = 0;
+  bool resum_ = true;
+  double origin_t_s_ = 0, origin_position_m_ = 0;
   std::optional<double> last_speed_t_s_, last_position_t_s_;
   RotationState state_;
 };
