@@ -10,20 +10,27 @@ std::optional<std::string> EndStopOptions::problem() const {
   if (!(min_common_movement > 0)) return "min_common_movement must be > 0";
   if (!(max_elasticity_deviation > 0)) return "max_elasticity_deviation must be > 0";
   if (min_samples < 4) return "min_samples must be >= 4";
+  if (!(std::isfinite(max_snapshot_hz) && max_snapshot_hz > 0)) return "max_snapshot_hz must be > 0";
+  if (max_snapshots != 0 && max_snapshots < min_samples) return "max_snapshots must be 0 (derived) or >= min_samples";
   return std::nullopt;
 }
 
 EndStopDetector::EndStopDetector(std::size_t count, EndStopOptions options)
-    : count_(count), options_(options) {}
+    : count_(count), options_(options),
+      max_snapshots_(options.max_snapshots > 0 ? options.max_snapshots
+                                               : std::size_t(std::floor(options.window_s * options.max_snapshot_hz)) + 1) {}
 
 std::optional<std::string> EndStopDetector::push(double t, std::span<const double> p) {
   if (p.size() != count_) return "snapshot has " + std::to_string(p.size()) + " pressures, expected " + std::to_string(count_);
   if (!std::isfinite(t)) return "snapshot time is not a finite number";
   if (!window_.empty() && !(t > window_.back().t_s)) return "snapshot time does not increase";
+  if (!window_.empty() && t - window_.back().t_s < 0.5 / options_.max_snapshot_hz)
+    return "snapshot follows the previous one by less than half of 1 / max_snapshot_hz";
   for (double v : p)
     if (!(std::isfinite(v) && v > 0)) return "a pressure is not a finite number > 0 MPa";
   window_.push_back({t, std::vector<double>(p.begin(), p.end())});
   while (window_.front().t_s < t - options_.window_s) window_.pop_front();
+  while (window_.size() > max_snapshots_) window_.pop_front();
   return std::nullopt;
 }
 

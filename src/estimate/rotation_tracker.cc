@@ -38,10 +38,14 @@ std::optional<std::string> RotationTrackerOptions::problem() const {
   if (!(accel_leave_m_per_s2 >= 0 && accel_enter_m_per_s2 >= accel_leave_m_per_s2))
     return "need 0 <= accel_leave_m_per_s2 <= accel_enter_m_per_s2";
   if (!(accel_window_s > 0)) return "accel_window_s must be > 0";
+  if (auto bad = rate.problem()) return "rate: " + *bad;
+  if (max_knots == 1) return "max_knots must be 0 (derived) or >= 2";
   return std::nullopt;
 }
 
-RotationTracker::RotationTracker(RotationTrackerOptions options) : options_(options) {
+RotationTracker::RotationTracker(RotationTrackerOptions options)
+    : options_(options),
+      max_knots_(options.max_knots > 0 ? options.max_knots : options.rate.max_samples(options.history_s) + 1) {
   state_.reason = "no speed or position sample yet";
 }
 
@@ -52,6 +56,7 @@ void RotationTracker::add_knot(double t, double s, double c, bool gap_before) {
   // Keep one knot older than the history so that its whole span can be interpolated.
   const double oldest = t - options_.history_s;
   while (knots_.size() > 2 && knots_[1].t_s < oldest) knots_.pop_front();
+  while (knots_.size() > std::max<std::size_t>(2, max_knots_)) knots_.pop_front();
   update_state();
 }
 
@@ -64,7 +69,7 @@ PushResult RotationTracker::push_speed(double t0, double dt, std::span<const dou
     const Knot& k = knots_.back();
     if (t - k.t_s > options_.max_gap_s) return add_knot(t, k.position_m, v, true);
     add_knot(t, k.position_m + 0.5 * (k.speed_m_per_s + v) * (t - k.t_s), v, false);  // trapezoid
-  });
+  }, &options_.rate);
 }
 
 PushResult RotationTracker::push_position(double t0, double dt, std::span<const double> s) {
@@ -79,7 +84,7 @@ PushResult RotationTracker::push_position(double t0, double dt, std::span<const 
     const double c = (v - k.position_m) / (t - k.t_s);  // mean speed over the step
     if (knots_.size() == 1) k.speed_m_per_s = c, resum_ = true;  // a summed knot changed
     add_knot(t, v, c, false);
-  });
+  }, &options_.rate);
 }
 
 // s between two knots. From speed: c linear between them, so

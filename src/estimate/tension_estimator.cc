@@ -19,11 +19,25 @@ std::optional<std::string> TensionOptions::problem() const {
   if (!(band_window_s > 0)) return "band_window_s must be > 0";
   if (!(band_record_interval_s >= 0)) return "band_record_interval_s must be >= 0";
   if (!(max_sample_age_s > 0)) return "max_sample_age_s must be > 0";
+  if (auto bad = rate.problem()) return "rate: " + *bad;
   return std::nullopt;
 }
 
+namespace {
+
+// Band entries are recorded at most once per band_record_interval_s, and at most once per
+// pressure sample of any cylinder.
+std::size_t derived_band_entries(const TensionOptions& o) {
+  if (o.max_band_entries > 0) return o.max_band_entries;
+  const double fastest_s = 1 / (double(std::max<std::size_t>(1, o.cylinders.size())) * o.rate.max_hz);
+  return std::size_t(o.band_window_s / std::max(o.band_record_interval_s, fastest_s)) + 1;
+}
+
+}  // namespace
+
 TensionEstimator::TensionEstimator(TensionOptions options)
-    : options_(std::move(options)), cylinders_(options_.cylinders.size()) {}
+    : options_(std::move(options)), max_band_entries_(derived_band_entries(options_)),
+      cylinders_(options_.cylinders.size()) {}
 
 PushResult TensionEstimator::push_pressure(std::size_t k, double t0, double dt,
                                            std::span<const double> p) {
@@ -46,7 +60,7 @@ PushResult TensionEstimator::push_pressure(std::size_t k, double t0, double dt,
     c.pressure_mpa = v;
     c.last_t_s = t;
     record_band(t);
-  });
+  }, &options_.rate);
   return r;
 }
 
@@ -70,6 +84,7 @@ void TensionEstimator::record_band(double t) {
   for (const auto& c : cylinders_) entry.imbalance.push_back(c.smoothed_tension_n / mean);
   band_.push_back(std::move(entry));
   while (band_.front().t_s < t - options_.band_window_s) band_.pop_front();
+  while (band_.size() > max_band_entries_) band_.pop_front();
 }
 
 TensionEstimate TensionEstimator::estimate() const {

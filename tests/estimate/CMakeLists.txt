@@ -5,5 +5,6 @@ catenary_test(estimate_tests
     harmonic_estimator_test.cc
     modal_state_test.cc
     rotation_tracker_test.cc
+    sample_bounds_test.cc
     tension_estimator_test.cc
   LIBS catenary::estimate nlohmann_json::nlohmann_json)

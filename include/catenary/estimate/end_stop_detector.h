@@ -21,6 +21,10 @@ struct EndStopOptions {
                                             // "not decidable" (cruise only, rest)
   double max_elasticity_deviation = 0.5;    // elasticity below 1 - this: flagged
   std::size_t min_samples = 50;
+  double max_snapshot_hz = 100;             // a snapshot sooner than half of 1 / this after the
+                                            // previous is refused
+  std::size_t max_snapshots = 0;            // bound of the window; 0: derived,
+                                            // floor(window_s * max_snapshot_hz) + 1
   std::optional<std::string> problem() const;
 };
 
@@ -50,7 +54,9 @@ class EndStopDetector {
   EndStopDetector(std::size_t cylinder_count, EndStopOptions options = {});
 
   // One snapshot: pressures of every cylinder at t_s, MPa. Refused (with reason) when the
-  // count differs, a value is not finite or > 0, or t_s does not increase.
+  // count differs, a value is not finite or > 0, or t_s does not increase or follows the
+  // previous snapshot by less than half of 1 / max_snapshot_hz. The window keeps window_s
+  // and at most max_snapshots snapshots.
   std::optional<std::string> push(double t_s, std::span<const double> pressure_mpa);
 
   EqualisationEstimate evaluate() const;
@@ -62,6 +68,7 @@ class EndStopDetector {
   };
   std::size_t count_;
   EndStopOptions options_;
+  std::size_t max_snapshots_;
   std::deque<Snapshot> window_;
 };
 

@@ -29,6 +29,9 @@ struct RotationTrackerOptions {
   double accel_enter_m_per_s2 = 0.10;        // d|c|/dt beyond this: accelerating/decelerating
   double accel_leave_m_per_s2 = 0.05;        // ... until it falls back below this
   double accel_window_s = 1.0;               // dc/dt is the LS slope of c over this window
+  RateLimits rate = kWinderRates;            // speed and position blocks outside are refused
+  std::size_t max_knots = 0;                 // bound of the history in samples; 0: derived,
+                                             // rate.max_samples(history_s) + 1
   // Empty when usable; otherwise what is wrong, naming the option.
   std::optional<std::string> problem() const;
 };
@@ -52,6 +55,8 @@ class RotationTracker {
  public:
   explicit RotationTracker(RotationTrackerOptions options);
 
+  // Refused (counted, with the reason): NaN, non-increasing times, rates outside
+  // options.rate. The history keeps history_s and at most max_knots samples.
   PushResult push_speed(double t0_s, double dt_s, std::span<const double> speed_m_per_s);
   PushResult push_position(double t0_s, double dt_s, std::span<const double> position_m);
 
@@ -77,6 +82,7 @@ class RotationTracker {
   void slide_window();
 
   RotationTrackerOptions options_;
+  std::size_t max_knots_;
   RotationSource source_ = RotationSource::kNone;
   std::deque<Knot> knots_;          // only the continuous stretch since the last gap
   double stretch_start_s_ = 0;      // time of the stretch's first knot

@@ -27,6 +27,10 @@ struct TensionOptions {
   double band_window_s = 60;              // min/max of b_k over this window (about a trip)
   double band_record_interval_s = 0.1;    // b_k enters the band window at most this often
   double max_sample_age_s = 2.0;          // a cylinder older than this (vs the newest) is stale
+  RateLimits rate = kPressureRates;       // pressure blocks at a rate outside are refused
+  std::size_t max_band_entries = 0;       // bound of the band window in entries; 0: derived,
+                                          // band_window_s / max(band_record_interval_s,
+                                          // 1 / (n rate.max_hz)) + 1, n the cylinder count
   std::optional<std::string> problem() const;
 };
 
@@ -46,7 +50,9 @@ class TensionEstimator {
  public:
   explicit TensionEstimator(TensionOptions options);
 
-  // Pressure samples of cylinder `cylinder` (0-based: rope k# is k-1), MPa.
+  // Pressure samples of cylinder `cylinder` (0-based: rope k# is k-1), MPa. Refused (counted,
+  // with the reason): an unknown cylinder, NaN, non-increasing times, rates outside
+  // options.rate.
   PushResult push_pressure(std::size_t cylinder, double t0_s, double dt_s,
                            std::span<const double> pressure_mpa);
 
@@ -65,6 +71,7 @@ class TensionEstimator {
   void record_band(double t_s);
 
   TensionOptions options_;
+  std::size_t max_band_entries_;
   std::vector<Cylinder> cylinders_;
   struct BandEntry {
     double t_s;
