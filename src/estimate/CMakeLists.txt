@@ -10,7 +10,8 @@ add_library(catenary_estimate
   modal_state.cc
   rotation_tracker.cc
   sample_window.cc
-  tension_estimator.cc)
+  tension_estimator.cc
+  trip_detector.cc)
 add_library(catenary::estimate ALIAS catenary_estimate)
 target_include_directories(catenary_estimate PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)

@@ -7,4 +7,5 @@ catenary_test(estimate_tests
     rotation_tracker_test.cc
     sample_bounds_test.cc
     tension_estimator_test.cc
+    trip_detector_test.cc
   LIBS catenary::estimate nlohmann_json::nlohmann_json)
