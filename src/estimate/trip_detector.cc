@@ -366,6 +366,11 @@ std::optional<TripInProgress> TripDetector::current() const {
   return p;
 }
 
+void TripDetector::discard_current() {
+  open_.reset();
+  phase_ = TripPhase::kStopped;
+}
+
 std::vector<Trip> TripDetector::take_completed() {
   std::vector<Trip> out(completed_.begin(), completed_.end());
   completed_.clear();

@@ -98,6 +98,8 @@ class TripDetector {
   // stale_after_s.
   TripPhase phase(double now_s) const;
   std::optional<TripInProgress> current() const;
+  // Drops the trip in progress: its caller found it was none (the fallback's load change).
+  void discard_current();
   // Completed trips since the last call, oldest first (at most max_completed are kept).
   std::vector<Trip> take_completed();
   const TripDetectorOptions& options() const { return options_; }
