@@ -13,9 +13,12 @@
 
 #include "catenary/estimate/amplitude_spectrum.h"
 #include "catenary/estimate/end_stop_detector.h"
+#include "catenary/estimate/fallback_state.h"
 #include "catenary/estimate/harmonic_estimator.h"
 #include "catenary/estimate/rotation_tracker.h"
 #include "catenary/estimate/tension_estimator.h"
+#include "catenary/estimate/trip_detector.h"
+#include "catenary/model/speed_profile.h"
 #include "../estimate/reference_harmonic_fit.h"
 
 namespace {
@@ -182,6 +185,68 @@ void BM_EndStopDetector(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * 4);
 }
 BENCHMARK(BM_EndStopDetector);
+
+// The speed of trips one after another (the paper's 83 s trip and 20 s at rest), at 50 Hz
+// in 0.1 s blocks: items are speed samples.
+const std::vector<double>& trip_speeds() {
+  static const std::vector<double> c = [] {
+    catenary::model::TripProfile trip{670, kSpeedMPerS, 0.75, 0.75, catenary::model::TripDirection::kDescending};
+    const auto profile = catenary::model::SpeedProfile::trapezoidal(trip);
+    std::vector<double> v;
+    for (double t = 0; t < profile.duration_s() + 20; t += 1 / kSpeedHz) v.push_back(profile.at(t).speed_m_per_s);
+    return v;
+  }();
+  return c;
+}
+
+void BM_TripDetector(benchmark::State& state) {
+  TripDetector trips;
+  const auto& c = trip_speeds();
+  const std::size_t per_trip = c.size() / kSpeedPerBlock;
+  std::int64_t b = 0;
+  for (auto _ : state) {
+    const std::size_t in_trip = std::size_t(b) % per_trip;
+    trips.push_speed(double(b) * kBlockS, 1 / kSpeedHz, std::span(c).subspan(in_trip * kSpeedPerBlock, kSpeedPerBlock));
+    if (in_trip == 0) benchmark::DoNotOptimize(trips.take_completed());
+    ++b;
+  }
+  state.SetItemsProcessed(state.iterations() * kSpeedPerBlock);
+}
+BENCHMARK(BM_TripDetector);
+
+// The fallback on the mean tension at 50 Hz through the same trips (Eq. 3 with the paper's
+// masses folded into one m_t), a spectrum rotation each second: items are tension samples.
+void BM_FallbackState(benchmark::State& state) {
+  FallbackOptions o;
+  o.hoist.main_rope_count = 4, o.hoist.tail_rope_count = 3;
+  o.hoist.main_rope_density_kg_per_m = 7.86, o.hoist.tail_rope_density_kg_per_m = 10.45;
+  o.hoist.sheave_equivalent_mass_kg = 7250, o.hoist.wheel_radius_m = kRadiusM;
+  FallbackStateEstimator fallback(o);
+  const auto& c = trip_speeds();
+  std::vector<double> p(c.size());
+  std::mt19937 rng(4);
+  std::normal_distribution<double> noise(0.0, 100.0);
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const double a_up = i > 0 ? -(c[i] - c[i - 1]) * kSpeedHz : 0.0, m_t = 60000;
+    p[i] = (m_t * (9.81 + a_up) - 7250 * 9.81) / 4 + noise(rng);
+  }
+  const std::size_t per_trip = c.size() / kSpeedPerBlock;
+  std::int64_t b = 0;
+  for (auto _ : state) {
+    const std::size_t in_trip = std::size_t(b) % per_trip;
+    const double t0 = double(b) * kBlockS;
+    fallback.push_mean_tension(t0, 1 / kSpeedHz, std::span(p).subspan(in_trip * kSpeedPerBlock, kSpeedPerBlock));
+    if (b % kBlocksPerPublish == 0) {
+      const double f = std::abs(c[in_trip * kSpeedPerBlock]) / (2 * std::numbers::pi * kRadiusM);
+      fallback.push_spectrum_rotation(t0, 20, f > 0.05 ? std::optional(f) : std::nullopt);
+      benchmark::DoNotOptimize(fallback.estimate(t0));
+      benchmark::DoNotOptimize(fallback.take_completed_trips());
+    }
+    ++b;
+  }
+  state.SetItemsProcessed(state.iterations() * kSpeedPerBlock);
+}
+BENCHMARK(BM_FallbackState);
 
 }  // namespace
 
