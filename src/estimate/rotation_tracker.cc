@@ -126,7 +126,7 @@ void RotationTracker::angles_rad(std::span<const double> t, std::span<double> ou
     b = std::max(b, std::min(last, std::lower_bound(knots_.begin(), knots_.end(), t[0],
                                                     [](const Knot& k, double x) { return k.t_s < x; })));
   auto a = b - 1;
-  double t_a = 0, t_b = -INFINITY, c0 = 0, c1 = 0, c2 = 0;
+  double t_a = 0, t_b = -std::numeric_limits<double>::infinity(), c0 = 0, c1 = 0, c2 = 0;
   for (std::size_t i = 0; i < count; ++i) {
     const double ti = t[i];
     if (!(ti >= first_t) || ti > last_t) {

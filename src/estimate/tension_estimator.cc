@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace catenary::estimate {
 
@@ -89,7 +90,7 @@ void TensionEstimator::record_band(double t) {
 
 TensionEstimate TensionEstimator::estimate() const {
   TensionEstimate e;
-  double newest = -INFINITY;
+  double newest = -std::numeric_limits<double>::infinity();
   for (const auto& c : cylinders_)
     if (c.last_t_s) newest = std::max(newest, *c.last_t_s);
   if (auto why = stale_reason(newest)) {

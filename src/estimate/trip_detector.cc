@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 namespace catenary::estimate {
 
@@ -313,8 +314,9 @@ Trip TripDetector::analyse(const Open& o, double end_t) const {
   bool flat = run_s >= options_.min_cruise_s && run_last - run_first + 1 >= 6;
   if (flat) {
     const std::size_t mid = (run_first + run_last + 1) / 2;
-    const Line a = fit_line(t, v, run_first, mid, -INFINITY, INFINITY);
-    const Line b = fit_line(t, v, mid, run_last + 1, -INFINITY, INFINITY);
+    const double inf = std::numeric_limits<double>::infinity();
+    const Line a = fit_line(t, v, run_first, mid, -inf, inf);
+    const Line b = fit_line(t, v, mid, run_last + 1, -inf, inf);
     flat = a.valid && b.valid && std::abs(a.slope) * 0.5 * run_s < 0.5 * band(level) &&
            std::abs(b.slope) * 0.5 * run_s < 0.5 * band(level);
   }
