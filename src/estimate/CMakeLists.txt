@@ -5,13 +5,15 @@ pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 add_library(catenary_estimate
   amplitude_spectrum.cc
   end_stop_detector.cc
+  fallback_state.cc
   groove_rotation.cc
   harmonic_estimator.cc
   load_state.cc
   modal_state.cc
   rotation_tracker.cc
   sample_window.cc
-  tension_estimator.cc)
+  tension_estimator.cc
+  trip_detector.cc)
 add_library(catenary::estimate ALIAS catenary_estimate)
 target_include_directories(catenary_estimate PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace catenary::estimate {
 
@@ -22,11 +23,25 @@ OptionProblems TensionOptions::problems() const {
   check_range(out, "band_window_s", band_window_s, 1, 3600);
   check_range(out, "band_record_interval_s", band_record_interval_s, 0, 1e308);
   check_range(out, "max_sample_age_s", max_sample_age_s, 0, 1e308, true);
+  if (auto bad = rate.problem()) out.push_back({"rate", *bad});
   return out;
 }
 
+namespace {
+
+// Band entries are recorded at most once per band_record_interval_s, and at most once per
+// pressure sample of any cylinder.
+std::size_t derived_band_entries(const TensionOptions& o) {
+  if (o.max_band_entries > 0) return o.max_band_entries;
+  const double fastest_s = 1 / (double(std::max<std::size_t>(1, o.cylinders.size())) * o.rate.max_hz);
+  return std::size_t(o.band_window_s / std::max(o.band_record_interval_s, fastest_s)) + 1;
+}
+
+}  // namespace
+
 TensionEstimator::TensionEstimator(TensionOptions options)
-    : options_(std::move(options)), cylinders_(options_.cylinders.size()) {}
+    : options_(std::move(options)), max_band_entries_(derived_band_entries(options_)),
+      cylinders_(options_.cylinders.size()) {}
 
 PushResult TensionEstimator::push_pressure(std::size_t k, double t0, double dt,
                                            std::span<const double> p) {
@@ -49,7 +64,7 @@ PushResult TensionEstimator::push_pressure(std::size_t k, double t0, double dt,
     c.pressure_mpa = v;
     c.last_t_s = t;
     record_band(t);
-  });
+  }, &options_.rate);
   return r;
 }
 
@@ -73,11 +88,12 @@ void TensionEstimator::record_band(double t) {
   for (const auto& c : cylinders_) entry.imbalance.push_back(c.smoothed_tension_n / mean);
   band_.push_back(std::move(entry));
   while (band_.front().t_s < t - options_.band_window_s) band_.pop_front();
+  while (band_.size() > max_band_entries_) band_.pop_front();
 }
 
 TensionEstimate TensionEstimator::estimate() const {
   TensionEstimate e;
-  double newest = -INFINITY;
+  double newest = -std::numeric_limits<double>::infinity();
   for (const auto& c : cylinders_)
     if (c.last_t_s) newest = std::max(newest, *c.last_t_s);
   if (auto why = stale_reason(newest)) {

@@ -1,6 +1,8 @@
 // Throughput of the live estimators in samples per second per core, at the daemon's rates:
 // deflection 500 Hz in 0.1 s blocks, speed 50 Hz, pressures 4 x 50 Hz, estimates published
-// at 1 Hz. Baseline: copying the same samples into the sliding window and nothing else.
+// at 1 Hz. Baselines measured in the same run: copying the same samples into the sliding
+// window and nothing else, and the groove-harmonic fit as it was (rank updates of the full
+// design matrix, quantiles over the whole window: tests/estimate/reference_harmonic_fit.h).
 // The daemon's whole sensor load is a few thousand samples/s: cost = load / throughput.
 #include <benchmark/benchmark.h>
 
@@ -11,9 +13,13 @@
 
 #include "catenary/estimate/amplitude_spectrum.h"
 #include "catenary/estimate/end_stop_detector.h"
+#include "catenary/estimate/fallback_state.h"
 #include "catenary/estimate/harmonic_estimator.h"
 #include "catenary/estimate/rotation_tracker.h"
 #include "catenary/estimate/tension_estimator.h"
+#include "catenary/estimate/trip_detector.h"
+#include "catenary/model/speed_profile.h"
+#include "../estimate/reference_harmonic_fit.h"
 
 namespace {
 
@@ -61,12 +67,13 @@ void BM_BaselineCopyIntoWindow(benchmark::State& state) {
 BENCHMARK(BM_BaselineCopyIntoWindow);
 
 // Speed and deflection pushed per block, the 11-parameter fit over 20 s (10^4 samples)
-// published every 1 s: items are deflection samples.
-void BM_HarmonicEstimatorPushAndPublish(benchmark::State& state) {
+// published every 1 s: items are deflection samples. The same loop for the estimator and
+// for the reference fit it replaced (the baseline of the speed-up).
+template <typename Fit>
+void push_and_publish(benchmark::State& state, Fit groove) {
   RotationTrackerOptions o;
   o.wheel_radius_m = kRadiusM;
   RotationTracker rotation(o);
-  HarmonicEstimator groove;
   const std::vector<double> speed(kSpeedPerBlock + 1, kSpeedMPerS);
   int b = 0;
   // Warm up to a full window.
@@ -83,7 +90,22 @@ void BM_HarmonicEstimatorPushAndPublish(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * kDeflectionPerBlock);
 }
+void BM_HarmonicEstimatorPushAndPublish(benchmark::State& state) {
+  push_and_publish(state, HarmonicEstimator());
+}
 BENCHMARK(BM_HarmonicEstimatorPushAndPublish);
+// Baseline: the rank-update fit with its sums kept per chunk (as the estimator was, on the
+// corrected tracker), the same window of samples.
+void BM_BaselineReferenceHarmonicFitPushAndPublish(benchmark::State& state) {
+  push_and_publish(state, catenary::testing::ReferenceHarmonicFit({}, HarmonicOptions{}.window_s + 1.0));
+}
+BENCHMARK(BM_BaselineReferenceHarmonicFitPushAndPublish);
+// Baseline: the same fit summing the whole window at every publish, which is what the
+// daemon ran once the tracker's 120 s history was full (the 0.86 M samples/s).
+void BM_BaselineReferenceBatchFitPushAndPublish(benchmark::State& state) {
+  push_and_publish(state, catenary::testing::ReferenceHarmonicFit({}, 0, true));
+}
+BENCHMARK(BM_BaselineReferenceBatchFitPushAndPublish);
 
 // Half the robust peak-to-peak alone (two nth_element over 10^4 samples) at 1 Hz.
 void BM_DeflectionAmplitudePublish(benchmark::State& state) {
@@ -163,6 +185,68 @@ void BM_EndStopDetector(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * 4);
 }
 BENCHMARK(BM_EndStopDetector);
+
+// The speed of trips one after another (the paper's 83 s trip and 20 s at rest), at 50 Hz
+// in 0.1 s blocks: items are speed samples.
+const std::vector<double>& trip_speeds() {
+  static const std::vector<double> c = [] {
+    catenary::model::TripProfile trip{670, kSpeedMPerS, 0.75, 0.75, catenary::model::TripDirection::kDescending};
+    const auto profile = catenary::model::SpeedProfile::trapezoidal(trip);
+    std::vector<double> v;
+    for (double t = 0; t < profile.duration_s() + 20; t += 1 / kSpeedHz) v.push_back(profile.at(t).speed_m_per_s);
+    return v;
+  }();
+  return c;
+}
+
+void BM_TripDetector(benchmark::State& state) {
+  TripDetector trips;
+  const auto& c = trip_speeds();
+  const std::size_t per_trip = c.size() / kSpeedPerBlock;
+  std::int64_t b = 0;
+  for (auto _ : state) {
+    const std::size_t in_trip = std::size_t(b) % per_trip;
+    trips.push_speed(double(b) * kBlockS, 1 / kSpeedHz, std::span(c).subspan(in_trip * kSpeedPerBlock, kSpeedPerBlock));
+    if (in_trip == 0) benchmark::DoNotOptimize(trips.take_completed());
+    ++b;
+  }
+  state.SetItemsProcessed(state.iterations() * kSpeedPerBlock);
+}
+BENCHMARK(BM_TripDetector);
+
+// The fallback on the mean tension at 50 Hz through the same trips (Eq. 3 with the paper's
+// masses folded into one m_t), a spectrum rotation each second: items are tension samples.
+void BM_FallbackState(benchmark::State& state) {
+  FallbackOptions o;
+  o.hoist.main_rope_count = 4, o.hoist.tail_rope_count = 3;
+  o.hoist.main_rope_density_kg_per_m = 7.86, o.hoist.tail_rope_density_kg_per_m = 10.45;
+  o.hoist.sheave_equivalent_mass_kg = 7250, o.hoist.wheel_radius_m = kRadiusM;
+  FallbackStateEstimator fallback(o);
+  const auto& c = trip_speeds();
+  std::vector<double> p(c.size());
+  std::mt19937 rng(4);
+  std::normal_distribution<double> noise(0.0, 100.0);
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const double a_up = i > 0 ? -(c[i] - c[i - 1]) * kSpeedHz : 0.0, m_t = 60000;
+    p[i] = (m_t * (9.81 + a_up) - 7250 * 9.81) / 4 + noise(rng);
+  }
+  const std::size_t per_trip = c.size() / kSpeedPerBlock;
+  std::int64_t b = 0;
+  for (auto _ : state) {
+    const std::size_t in_trip = std::size_t(b) % per_trip;
+    const double t0 = double(b) * kBlockS;
+    fallback.push_mean_tension(t0, 1 / kSpeedHz, std::span(p).subspan(in_trip * kSpeedPerBlock, kSpeedPerBlock));
+    if (b % kBlocksPerPublish == 0) {
+      const double f = std::abs(c[in_trip * kSpeedPerBlock]) / (2 * std::numbers::pi * kRadiusM);
+      fallback.push_spectrum_rotation(t0, 20, f > 0.05 ? std::optional(f) : std::nullopt);
+      benchmark::DoNotOptimize(fallback.estimate(t0));
+      benchmark::DoNotOptimize(fallback.take_completed_trips());
+    }
+    ++b;
+  }
+  state.SetItemsProcessed(state.iterations() * kSpeedPerBlock);
+}
+BENCHMARK(BM_FallbackState);
 
 }  // namespace
 
