@@ -36,6 +36,11 @@ option(CATENARY_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
 option(CATENARY_BUILD_BENCHMARKS "Build the Google Benchmarks" ${PROJECT_IS_TOP_LEVEL})
 
 include(GNUInstallDirs)
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(CatenaryVersion)
+# Where the example configuration goes (absolute for the package, tools/package).
+set(CATENARY_CONFIG_INSTALL_DIR "${CMAKE_INSTALL_SYSCONFDIR}/catenaryd" CACHE STRING
+    "Where `cmake --install` puts the example configuration (relative: under the install prefix; the package: /etc/catenaryd)")
 find_package(PkgConfig REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -67,5 +72,9 @@ if(CATENARY_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
-install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/catenaryd
-        FILES_MATCHING PATTERN "*.json")
+# The example configuration: config/ as it is (catenaryd.json, aux.json, hoists/, scenarios/),
+# so that the relative hoist_file paths resolve where it is installed.
+install(DIRECTORY config/ DESTINATION ${CATENARY_CONFIG_INSTALL_DIR} FILES_MATCHING PATTERN "*.json")
+
+# Manual pages (docs/man/*.md, with go-md2man), the documentation, and the Debian package.
+include(CatenaryPackage)

@@ -9,17 +9,24 @@ catenary_test(daemon_tests
 target_compile_definitions(daemon_tests PRIVATE CATENARYD_BINARY="$<TARGET_FILE:catenaryd>")
 add_dependencies(daemon_tests catenaryd)
 
-# The unit's exposure score (systemd-analyze security, x10 scale): 2.0 or better.
+# Each unit's exposure score (systemd-analyze security, x10 scale): 2.0 or better. The
+# template is scored as an instance (catenaryd@north.service).
 add_test(NAME daemon_unit_security
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/check_unit_security.sh
                  ${PROJECT_BINARY_DIR}/systemd/catenaryd.service)
-set_tests_properties(daemon_unit_security PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
+add_test(NAME daemon_template_unit_security
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/check_unit_security.sh
+                 ${PROJECT_BINARY_DIR}/systemd/catenaryd@.service north)
+set_tests_properties(daemon_unit_security daemon_template_unit_security PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
 
-# `cmake --install` puts the binary, the unit and the example configuration in place.
+# `cmake --install` puts the binaries, the units, the example configuration, the manual
+# pages and the documentation in place.
 add_test(NAME daemon_install
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
                  -DPREFIX=${CMAKE_CURRENT_BINARY_DIR}/install-check
                  -DUNIT_DIR=${CATENARY_SYSTEMD_UNIT_DIR}
-                 -DSYSCONF_DIR=${CMAKE_INSTALL_SYSCONFDIR} -DBIN_DIR=${CMAKE_INSTALL_BINDIR}
+                 -DCONFIG_DIR=${CATENARY_CONFIG_INSTALL_DIR} -DBIN_DIR=${CMAKE_INSTALL_BINDIR}
+                 -DMAN_DIR=${CMAKE_INSTALL_MANDIR} -DDOC_DIR=${CMAKE_INSTALL_DOCDIR}
+                 -DMANPAGES=${CATENARY_MANPAGES}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install_check.cmake)
 set_tests_properties(daemon_install PROPERTIES TIMEOUT 120)

@@ -1,4 +1,5 @@
-# cmake -DBUILD_DIR= -DPREFIX= -DUNIT_DIR= -DSYSCONF_DIR= -DBIN_DIR= -P install_check.cmake
+# cmake -DBUILD_DIR= -DPREFIX= -DUNIT_DIR= -DCONFIG_DIR= -DBIN_DIR= -DMAN_DIR= -DDOC_DIR=
+#       -DMANPAGES= -P install_check.cmake
 file(REMOVE_RECURSE ${PREFIX})
 execute_process(COMMAND ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${PREFIX}
                 RESULT_VARIABLE rc OUTPUT_QUIET)
@@ -6,8 +7,19 @@ if(NOT rc EQUAL 0)
   message(FATAL_ERROR "cmake --install ${BUILD_DIR} --prefix ${PREFIX} failed: ${rc} "
                       "(it needs every installed target built: cmake --build ${BUILD_DIR})")
 endif()
-foreach(f ${BIN_DIR}/catenaryd ${UNIT_DIR}/catenaryd.service ${SYSCONF_DIR}/catenaryd/catenaryd.json
-          ${SYSCONF_DIR}/catenaryd/hoists/yaoqiao.json)
+set(expected ${BIN_DIR}/catenaryd ${UNIT_DIR}/catenaryd.service ${UNIT_DIR}/catenaryd@.service
+    ${CONFIG_DIR}/catenaryd.json ${CONFIG_DIR}/north.json ${CONFIG_DIR}/hoists/yaoqiao.json
+    ${CONFIG_DIR}/hoists/six-rope.json ${DOC_DIR}/README.md ${DOC_DIR}/packaging.md ${DOC_DIR}/fleet.md)
+foreach(tool catenary-sim catenary-synth catenary-replay catenary-record catenary-watch)
+  list(APPEND expected ${BIN_DIR}/${tool})
+  if(MANPAGES)
+    list(APPEND expected ${MAN_DIR}/man1/${tool}.1.gz)
+  endif()
+endforeach()
+if(MANPAGES)
+  list(APPEND expected ${MAN_DIR}/man8/catenaryd.8.gz)
+endif()
+foreach(f ${expected})
   if(NOT EXISTS ${PREFIX}/${f})
     message(FATAL_ERROR "not installed: ${PREFIX}/${f}")
   endif()
@@ -16,11 +28,28 @@ file(READ ${PREFIX}/${UNIT_DIR}/catenaryd.service unit)
 if(NOT unit MATCHES "ExecStart=/[^\n]*/catenaryd --config /etc/catenaryd/catenaryd.json")
   message(FATAL_ERROR "the installed unit has no configured ExecStart")
 endif()
-# The installed example configuration is valid where it lies: its hoist_file resolves.
-execute_process(COMMAND ${PREFIX}/${BIN_DIR}/catenaryd --check-config
-                        ${PREFIX}/${SYSCONF_DIR}/catenaryd/catenaryd.json
-                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "the installed configuration does not check: ${out}${err}")
-endif()
-message(STATUS "installed into ${PREFIX}: ${out}")
+file(READ ${PREFIX}/${UNIT_DIR}/catenaryd@.service template)
+foreach(line "ExecStart=/[^\n]*/catenaryd --config /etc/catenaryd/%i.json" "StateDirectory=catenaryd-%i\n"
+             "User=catenaryd-%i\n" "WatchdogSec=30s\n" "SystemCallFilter=@system-service\n")
+  if(NOT template MATCHES "${line}")
+    message(FATAL_ERROR "the installed template unit has no ${line}")
+  endif()
+endforeach()
+# The same hardening in both: every line of systemd/hardening.conf in each.
+file(STRINGS ${CMAKE_CURRENT_LIST_DIR}/../../systemd/hardening.conf hardening REGEX "^[A-Za-z]")
+foreach(line ${hardening})
+  string(FIND "${unit}" "\n${line}\n" a)
+  string(FIND "${template}" "\n${line}\n" b)
+  if(a EQUAL -1 OR b EQUAL -1)
+    message(FATAL_ERROR "hardening line \"${line}\" missing from a unit")
+  endif()
+endforeach()
+# The installed example configurations are valid where they lie: their hoist_file resolves.
+foreach(config catenaryd.json north.json)
+  execute_process(COMMAND ${PREFIX}/${BIN_DIR}/catenaryd --check-config ${PREFIX}/${CONFIG_DIR}/${config}
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "the installed ${config} does not check: ${out}${err}")
+  endif()
+  message(STATUS "installed into ${PREFIX}: ${out}")
+endforeach()

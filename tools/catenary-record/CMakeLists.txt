@@ -1,5 +1,5 @@
 # catenary-record: docs/log-tools.md.
 add_executable(catenary-record main.cc)
-target_link_libraries(catenary-record PRIVATE
+target_link_libraries(catenary-record PRIVATE catenary_version
   catenary_tools_common catenary::ingest_json catenary::mqtt CLI11::CLI11 catenary_warnings)
 install(TARGETS catenary-record RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
   double duration_s = 0;
   long count = 0;
   catenary::tools::BrokerCli broker;
+  app.set_version_flag("--version", std::string("catenary-record ") + CATENARY_VERSION);
   app.add_option("--out", out_file, "the log to write (appended to when it exists)")->required();
   app.add_option("--topic", filters, "subscribe to FILTER (repeatable; default <prefix>/in/# or #)");
   app.add_option("--prefix", prefix, "topic prefix for the default filter, e.g. catenary/yaoqiao/main");

@@ -73,6 +73,7 @@ int main(int argc, char** argv) {
   int loops = 1;
   double ack_timeout_s = 30, connect_timeout_s = 10;
   catenary::tools::BrokerCli broker;
+  app.set_version_flag("--version", std::string("catenary-replay ") + CATENARY_VERSION);
   app.add_option("LOG", log_file, "the recorded log (JSON Lines)")->required()->check(CLI::ExistingFile);
   auto* speed_opt = app.add_option("--speed", speed, "replay X times faster than recorded")
                         ->check(CLI::PositiveNumber);

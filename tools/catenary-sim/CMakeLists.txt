@@ -12,7 +12,7 @@ add_executable(catenary-sim
   plot.cc
   sweep.cc
   trip.cc)
-target_link_libraries(catenary-sim PRIVATE
+target_link_libraries(catenary-sim PRIVATE catenary_version
   catenary::config catenary::model
   CLI11::CLI11 nlohmann_json::nlohmann_json Boost::iostreams Boost::filesystem Threads::Threads
   catenary_warnings)

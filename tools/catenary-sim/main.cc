@@ -4,6 +4,7 @@
 #include <exception>
 #include <iostream>
 #include <new>
+#include <string>
 
 #include "commands.h"
 #include "options.h"
@@ -12,6 +13,7 @@ int main(int argc, char** argv) {
   using namespace catenary::sim;
   CLI::App app{"catenary-sim: the catenary model of a multi-rope friction hoist for design studies"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("catenary-sim ") + CATENARY_VERSION);
   const Command commands[] = {add_modes_command(app), add_trip_command(app), add_sweep_command(app)};
   try {
     app.parse(argc, argv);

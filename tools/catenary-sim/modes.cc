@@ -17,7 +17,6 @@ namespace catenary::sim {
 namespace {
 
 constexpr int kModeCount = 5;      // f_1..f_5
-constexpr int kMaxHarmonic = 5;    // m = 1..5
 
 struct ModesOptions {
   std::string hoist_file;

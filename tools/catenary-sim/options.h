@@ -25,6 +25,9 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitRunFailed = 1;
 inline constexpr int kExitUsage = 2;
 
+// The harmonics m f_rot (m = 1..kMaxHarmonic) that modes and sweep report and search.
+inline constexpr int kMaxHarmonic = 5;
+
 // CLI11 validators with messages that name what is allowed.
 CLI::Validator finite_positive();     // a finite number > 0
 CLI::Validator finite_non_negative(); // a finite number >= 0

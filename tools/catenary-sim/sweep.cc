@@ -21,7 +21,6 @@ namespace catenary::sim {
 namespace {
 
 constexpr long kMaxPoints = 10'000;
-constexpr int kMaxHarmonic = 5;
 // A b-to within this fraction of a step of the grid counts as on it (float accumulation).
 constexpr double kGridTolerance = 1e-6;
 

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   CLI::App app{"catenary-synth: a recorded log of a hoist's trips, synthesized with the model"};
   std::string scenario_file, out_file;
   std::uint64_t seed = 0;
+  app.set_version_flag("--version", std::string("catenary-synth ") + CATENARY_VERSION);
   app.add_option("--scenario", scenario_file, "scenario file (docs/scenarios.md)")->required();
   app.add_option("--out", out_file, "the recorded log to write (JSON Lines)")->required();
   auto* seed_opt = app.add_option("--seed", seed, "overrides the scenario's seed");

@@ -89,6 +89,7 @@ int main(int argc, char** argv) {
   double duration_s = 0;
   bool all = false, table_only = false;
   catenary::tools::BrokerCli broker;
+  app.set_version_flag("--version", std::string("catenary-watch ") + CATENARY_VERSION);
   app.add_option("--prefix", prefix, "the service's topic prefix")->capture_default_str();
   app.add_option("--duration", duration_s, "stop after S seconds (default: at SIGINT/SIGTERM)")
       ->check(CLI::PositiveNumber);

@@ -1,12 +1,20 @@
 # catenaryd: the daemon (docs/daemon.md), its systemd unit and example configuration.
 add_executable(catenaryd main.cc)
-target_link_libraries(catenaryd PRIVATE catenary::daemon catenary::service CLI11::CLI11 catenary_warnings)
-target_compile_definitions(catenaryd PRIVATE CATENARY_VERSION="${PROJECT_VERSION}")
+# --version: CATENARY_VERSION, the git description (cmake/CatenaryVersion.cmake).
+target_link_libraries(catenaryd PRIVATE catenary::daemon catenary::service catenary_version CLI11::CLI11
+                      catenary_warnings)
 install(TARGETS catenaryd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
-# The systemd unit: configured into the build directory, installed to the unit directory.
+# The systemd units: configured into the build directory, installed to the unit directory.
+# Both get the same hardening, systemd/hardening.conf (its "##" lines are its own comments).
 set(CATENARY_SYSTEMD_UNIT_DIR "lib/systemd/system" CACHE STRING
-    "Where `cmake --install` puts catenaryd.service (relative: under the install prefix)")
-configure_file(${PROJECT_SOURCE_DIR}/systemd/catenaryd.service.in
-               ${PROJECT_BINARY_DIR}/systemd/catenaryd.service @ONLY)
-install(FILES ${PROJECT_BINARY_DIR}/systemd/catenaryd.service DESTINATION ${CATENARY_SYSTEMD_UNIT_DIR})
+    "Where `cmake --install` puts catenaryd.service and catenaryd@.service (relative: under the install prefix)")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/systemd/hardening.conf)
+file(STRINGS ${PROJECT_SOURCE_DIR}/systemd/hardening.conf _hardening_lines)
+list(FILTER _hardening_lines EXCLUDE REGEX "^##")
+list(JOIN _hardening_lines "\n" CATENARY_UNIT_HARDENING)
+string(APPEND CATENARY_UNIT_HARDENING "\n")
+foreach(unit catenaryd.service catenaryd@.service)
+  configure_file(${PROJECT_SOURCE_DIR}/systemd/${unit}.in ${PROJECT_BINARY_DIR}/systemd/${unit} @ONLY)
+  install(FILES ${PROJECT_BINARY_DIR}/systemd/${unit} DESTINATION ${CATENARY_SYSTEMD_UNIT_DIR})
+endforeach()
