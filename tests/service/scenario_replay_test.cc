@@ -3,6 +3,7 @@
 // those each scenario's `expect` states.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <set>
 #include <sstream>
 
@@ -16,9 +17,10 @@ namespace {
 
 const std::string kSource = CATENARY_SOURCE_DIR;
 
-DaemonConfig bundled_config() {
+// config/catenaryd.json (the paper's hoist) unless another bundled configuration is named.
+DaemonConfig bundled_config(const std::string& file = "catenaryd.json") {
   std::string error;
-  auto c = load_daemon_config(kSource + "/config/catenaryd.json", &error);
+  auto c = load_daemon_config(kSource + "/config/" + file, &error);
   EXPECT_TRUE(c) << error;
   return *c;
 }
@@ -77,18 +79,35 @@ void expect_exactly(const std::string& name, const ScenarioRun& run, const nlohm
   }
 }
 
-class BundledScenario : public ::testing::TestWithParam<std::string> {};
+// A bundled scenario and the bundled configuration of its hoist.
+struct ScenarioCase {
+  std::string scenario;
+  std::string config;
+};
+
+class BundledScenario : public ::testing::TestWithParam<ScenarioCase> {};
 
 TEST_P(BundledScenario, RaisesExactlyTheAlarmsItStates) {
   nlohmann::json expect;
-  const std::string log = synthesize(GetParam(), &expect);
-  const ScenarioRun run = replay(log, bundled_config());
-  expect_exactly(GetParam(), run, expect);
+  const std::string log = synthesize(GetParam().scenario, &expect);
+  const ScenarioRun run = replay(log, bundled_config(GetParam().config));
+  expect_exactly(GetParam().scenario, run, expect);
 }
 
+// The paper's four-rope hoist (catenaryd.json) and the six-rope example hoist (north.json:
+// another rope count, span, sheave radius and speed).
 INSTANTIATE_TEST_SUITE_P(Scenarios, BundledScenario,
-                         ::testing::Values("paper-fault", "equalizer-replaced", "repaired",
-                                           "repaired-loaded", "sensor-faults"));
+                         ::testing::Values(ScenarioCase{"paper-fault", "catenaryd.json"},
+                                           ScenarioCase{"equalizer-replaced", "catenaryd.json"},
+                                           ScenarioCase{"repaired", "catenaryd.json"},
+                                           ScenarioCase{"repaired-loaded", "catenaryd.json"},
+                                           ScenarioCase{"sensor-faults", "catenaryd.json"},
+                                           ScenarioCase{"six-rope-fault", "north.json"}),
+                         [](const ::testing::TestParamInfo<ScenarioCase>& i) {
+                           std::string n = i.param.scenario;
+                           std::replace(n.begin(), n.end(), '-', '_');
+                           return n;
+                         });
 
 TEST(Replay, SameLogGivesByteIdenticalOutput) {
   nlohmann::json expect;

@@ -69,7 +69,7 @@ TEST(ScenarioReader, EveryBundledScenarioIsAcceptedAndGenerates) {
     EXPECT_LE(r.plan.trips.size(), 3u);
     EXPECT_FALSE(r.records.empty());
   }
-  EXPECT_EQ(count, 5);
+  EXPECT_EQ(count, 6);  // five on the paper's hoist, one on the six-rope example hoist
 }
 
 TEST(ScenarioReader, TripsThatLeaveTheShaftAreRefusedByThePlan) {
