@@ -30,3 +30,8 @@ add_test(NAME daemon_install
                  -DMANPAGES=${CATENARY_MANPAGES}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install_check.cmake)
 set_tests_properties(daemon_install PROPERTIES TIMEOUT 120)
+
+# --check-config's comparison with the configurations beside the file.
+catenary_test(shared_identity_tests
+  SOURCES shared_identity_test.cc
+  LIBS catenaryd_shared_identity catenary_test_broker nlohmann_json::nlohmann_json)

@@ -18,3 +18,10 @@ foreach(unit catenaryd.service catenaryd@.service)
   configure_file(${PROJECT_SOURCE_DIR}/systemd/${unit}.in ${PROJECT_BINARY_DIR}/systemd/${unit} @ONLY)
   install(FILES ${PROJECT_BINARY_DIR}/systemd/${unit} DESTINATION ${CATENARY_SYSTEMD_UNIT_DIR})
 endforeach()
+
+# --check-config's comparison with the other configurations beside the file (shared client
+# id, topic prefix or state directory): a library of its own, so that its test links it.
+add_library(catenaryd_shared_identity STATIC shared_identity.cc)
+target_include_directories(catenaryd_shared_identity PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(catenaryd_shared_identity PUBLIC catenary::service PRIVATE catenary_warnings)
+target_link_libraries(catenaryd PRIVATE catenaryd_shared_identity)
