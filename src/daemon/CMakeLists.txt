@@ -10,7 +10,7 @@ add_library(catenary_broker_options broker_options.cc)
 add_library(catenary::broker_options ALIAS catenary_broker_options)
 target_include_directories(catenary_broker_options PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
 target_link_libraries(catenary_broker_options PUBLIC catenary::config catenary::mqtt PRIVATE catenary_warnings)
-target_compile_definitions(catenary_broker_options PRIVATE CATENARY_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(catenary_broker_options PRIVATE CATENARY_VERSION="${CATENARY_VERSION}")
 
 add_library(catenary_daemon
   daemon.cc
@@ -24,5 +24,5 @@ target_link_libraries(catenary_daemon
   PUBLIC catenary::service catenary::config catenary::broker_options catenary::mqtt catenary::alarm_store
          spdlog::spdlog Threads::Threads
   PRIVATE PkgConfig::SYSTEMD catenary_warnings)
-target_compile_definitions(catenary_daemon PRIVATE CATENARY_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(catenary_daemon PRIVATE CATENARY_VERSION="${CATENARY_VERSION}")
 target_compile_features(catenary_daemon PUBLIC cxx_std_20)

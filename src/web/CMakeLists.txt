@@ -32,7 +32,7 @@ target_link_libraries(catenary_web
          nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE PkgConfig::HTTPLIB PkgConfig::LIBCRYPT spdlog::spdlog catenary_warnings)
 target_compile_definitions(catenary_web PRIVATE
-  CATENARY_VERSION="${PROJECT_VERSION}"
+  CATENARY_VERSION="${CATENARY_VERSION}"
   CATENARY_WEB_STATIC_DIR="${CMAKE_INSTALL_PREFIX}/${CATENARY_WEB_STATIC_INSTALL_DIR}")
 target_compile_features(catenary_web PUBLIC cxx_std_20)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/web/ DESTINATION ${CATENARY_WEB_STATIC_INSTALL_DIR}

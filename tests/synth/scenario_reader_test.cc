@@ -71,7 +71,7 @@ TEST(ScenarioReader, EveryBundledScenarioIsAcceptedAndGenerates) {
     else EXPECT_LE(r.plan.trips.size(), 3u);
     EXPECT_FALSE(r.records.empty());
   }
-  EXPECT_EQ(count, 6);
+  EXPECT_EQ(count, 7);  // five on the paper's hoist, its slow drift, one on the six-rope example hoist
 }
 
 TEST(ScenarioReader, TripsThatLeaveTheShaftAreRefusedByThePlan) {

@@ -12,6 +12,7 @@
 #include "catenary/daemon/signals.h"
 #include "catenary/mqtt/password_file.h"
 #include "catenary/service/replay.h"
+#include "shared_identity.h"
 
 namespace {
 
@@ -36,6 +37,9 @@ int check_config(const std::string& file) {
     std::cerr << problems.text(file);
     return kExitUsage;
   }
+  // Several hoists on one box: another configuration beside this one must not share its
+  // client id, prefix or state directory (warnings, not errors).
+  for (const auto& w : catenary::tools::shared_identity_warnings(file, *config)) std::cerr << w << '\n';
   const auto& m = config->monitor;
   std::cout << file << ": ok: hoist " << m.hoist.site << "/" << m.hoist.hoist << " (" << m.hoist.rope_count()
             << " ropes), prefix " << m.topic_prefix << ", broker " << config->broker.host << ":"
