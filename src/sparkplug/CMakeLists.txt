@@ -24,6 +24,6 @@ add_library(catenary::sparkplug ALIAS catenary_sparkplug)
 target_include_directories(catenary_sparkplug PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
 target_link_libraries(catenary_sparkplug
-  PUBLIC catenary::ingest catenary::alarm catenary::json nlohmann_json::nlohmann_json
+  PUBLIC catenary::ingest catenary::alarm catenary::wire catenary::json nlohmann_json::nlohmann_json
   PRIVATE catenary_sparkplug_proto catenary_warnings)
 target_compile_features(catenary_sparkplug PUBLIC cxx_std_20)

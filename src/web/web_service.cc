@@ -498,7 +498,8 @@ std::unique_ptr<WebService> WebService::create(WebServiceConfig config, std::sha
                      .on_message = [s = &impl->store](mqtt::Message&& m) { s->on_message(m.topic, m.payload, now_s()); },
                      .on_dropped = [l = impl->log](const mqtt::Dropped& d) {
                        l->warn("dropped a message on {}: {}", d.topic, d.reason);
-                     }},
+                     },
+                     .on_subscribed = {}},
       impl->log);
   impl->routes();
   return std::unique_ptr<WebService>(new WebService(std::move(impl)));

@@ -29,11 +29,11 @@ std::string write_config(const test::TempDir& dir, const std::string& name, cons
   return file;
 }
 
-service::DaemonConfig load(const std::string& file) {
+config::DaemonConfig load(const std::string& file) {
   std::string error;
-  auto c = service::load_daemon_config(file, &error);
+  auto c = config::load_daemon_config(file, &error);
   EXPECT_TRUE(c) << error;
-  return c ? *c : service::DaemonConfig{};
+  return c ? *c : config::DaemonConfig{};
 }
 
 bool has(const std::vector<std::string>& lines, const std::string& part) {

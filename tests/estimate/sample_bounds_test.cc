@@ -78,7 +78,7 @@ TEST(SampleBounds, TheTrackersHistoryIsBoundedInKnotsAndRefusesOffRateBlocks) {
   const PushResult bad = r.push_speed(30, 1e-4, c);
   EXPECT_EQ(bad.refused, 1000u);
   EXPECT_NE(bad.reason.find("maximum"), std::string::npos);
-  EXPECT_TRUE((RotationTrackerOptions{.wheel_radius_m = 2, .rate = {5, 1}}.problem()));
+  EXPECT_FALSE((RotationTrackerOptions{.wheel_radius_m = 2, .rate = {5, 1}}.problems().empty()));
 }
 
 TEST(SampleBounds, TheTensionBandIsBoundedAndOffRateBlocksAreRefused) {
@@ -109,7 +109,7 @@ TEST(SampleBounds, TheEndStopWindowIsBoundedAndTooFrequentSnapshotsAreRefused) {
   const auto refused = d.push(19.92, p);  // 0.02 s after the last, < 0.05 s
   ASSERT_TRUE(refused);
   EXPECT_NE(refused->find("max_snapshot_hz"), std::string::npos);
-  EXPECT_TRUE((EndStopOptions{.max_snapshots = 10}.problem()));
+  EXPECT_FALSE((EndStopOptions{.max_snapshots = 10}.problems().empty()));
 }
 
 }  // namespace

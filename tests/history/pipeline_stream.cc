@@ -36,9 +36,9 @@ std::vector<TimedMessage> read_replay_output(const std::string& file, const std:
   std::ifstream in(file);
   wire::LogReader reader(in);
   for (;;) {
-    const ingest::LogLine line = reader.next();
-    if (line.kind == ingest::LogLine::Kind::kEnd) break;
-    if (line.kind != ingest::LogLine::Kind::kRecord) continue;
+    const wire::LogLine line = reader.next();
+    if (line.kind == wire::LogLine::Kind::kEnd) break;
+    if (line.kind != wire::LogLine::Kind::kRecord) continue;
     std::string path = line.record.topic;
     if (path.rfind(prefix + "/", 0) == 0) path = path.substr(prefix.size() + 1);
     std::optional<std::uint64_t> id;
@@ -60,9 +60,9 @@ std::vector<FoundTrip> find_trips(const std::string& log_file, const std::string
   wire::LogReader reader(in);
   const std::string tr = prefix + "/in/catenary/";
   for (;;) {
-    const ingest::LogLine line = reader.next();
-    if (line.kind == ingest::LogLine::Kind::kEnd) break;
-    if (line.kind != ingest::LogLine::Kind::kRecord) continue;
+    const wire::LogLine line = reader.next();
+    if (line.kind == wire::LogLine::Kind::kEnd) break;
+    if (line.kind != wire::LogLine::Kind::kRecord) continue;
     const std::string& topic = line.record.topic;
     std::vector<Sample>* into = nullptr;
     if (topic == prefix + "/in/winder/speed") into = &speed;

@@ -11,6 +11,6 @@ catenary_test(sparkplug_tests
     topic_test.cc
     cross_check_test.cc
     node_tool.cc
-  LIBS catenary::sparkplug catenary::alarm_store catenary_test_broker)
+  LIBS catenary::sparkplug catenary::wire catenary_test_broker)
 target_compile_definitions(sparkplug_tests PRIVATE
   CATENARY_SPB_TOOL="${CMAKE_CURRENT_SOURCE_DIR}/spb.js")

@@ -4,7 +4,8 @@
 
 #include <set>
 
-#include "catenary/alarm/alarm_json.h"
+#include "catenary/wire/alarm_payloads.h"
+#include "catenary/wire/topics.h"
 
 namespace catenary::sparkplug {
 namespace {
@@ -166,7 +167,7 @@ TEST(MetricMapper, ModalEstimatesGiveTheFirstFrequencyAndTheAlarmsMargin) {
                                      {{"t", 6.0}, {"sum_mm", 3.0}}), 1.0).updates.empty());
 }
 
-// The retained state exactly as the alarm adapter writes it (alarm::state_payload).
+// The retained state exactly as the alarm adapter writes it (wire::state_payload).
 TEST(MetricMapper, AnAlarmStateGivesItsSevenMetrics) {
   const Catalogue c = Catalogue::build(paper_spec());
   alarm::AlarmState s;

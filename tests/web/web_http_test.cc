@@ -294,8 +294,10 @@ TEST_F(WebHttp, OversizedAndMalformedRequestsGet4xxAndTheServiceGoesOn) {
   EXPECT_TRUE(big_header >= 400 && big_header < 500) << big_header;
   const int garbage = raw_status(web_port_, "\x16\x03\x01 garbage\r\n\r\n");
   EXPECT_TRUE(garbage == 0 || (garbage >= 400 && garbage < 500)) << garbage;
+  // (No body bytes after the headers: the server answers at the headers and closes, and data
+  // still unread on its side would turn the close into a reset that loses the answer.)
   const int lying = raw_status(web_port_, "POST /api/login HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
-                                          "Content-Length: 99999999\r\n\r\n{}");
+                                          "Content-Length: 99999999\r\n\r\n");
   EXPECT_EQ(lying, 413);
   // Still there and answering.
   auto r = client_->Get("/api/state");

@@ -61,7 +61,7 @@ int check_config(const std::string& file) {
       return kExitUsage;
     }
   }
-  std::cout << file << ": ok: hoist " << c->daemon.hoist.site << "/" << c->daemon.hoist.hoist << ", prefix "
+  std::cout << file << ": ok: hoist " << c->daemon.monitor.hoist.site << "/" << c->daemon.monitor.hoist.hoist << ", prefix "
             << c->daemon.monitor.topic_prefix << ", broker " << c->daemon.broker.host << ":" << c->daemon.broker.port
             << ", page on http://" << c->web.listen_address << ":" << c->web.port << "/, "
             << (c->web.users_file.empty() ? "users from the credential web-users or none (read-only)"
