@@ -130,4 +130,13 @@ std::optional<std::vector<double>> TensionEstimator::latest_pressures_mpa() cons
   return p;
 }
 
+std::optional<std::vector<double>> TensionEstimator::latest_times_s() const {
+  std::vector<double> t;
+  for (const auto& c : cylinders_) {
+    if (!c.last_t_s) return std::nullopt;
+    t.push_back(*c.last_t_s);
+  }
+  return t;
+}
+
 }  // namespace catenary::estimate

@@ -17,9 +17,6 @@ bool optional_input(ChannelKind kind) {
          kind == ChannelKind::kCatenaryTransverse;
 }
 
-// A measured transverse displacement older than this (clock time) is no longer current.
-constexpr double kTransverseCurrentS = 10;
-
 }  // namespace
 
 AlarmEvaluator::AlarmEvaluator(const config::MonitorConfig& config, alarm::AlarmEngine& engine)
@@ -34,7 +31,8 @@ void AlarmEvaluator::update(const alarm::AlarmId& id, double value, double now_s
 void AlarmEvaluator::evaluate(const Estimates& e, const PredictionStatus& prediction, double now_s, double start_s,
                               const TransitionSink& emit) {
   const int n = config_.hoist.rope_count();
-  const alarm::OperatingContext ctx{operating_state(e.rotation, now_s)};
+  // The state of the estimates: the speed stream's, or the fallback's without one.
+  const alarm::OperatingContext ctx{e.operating_state};
   emit(engine_.set_context(ctx, now_s));
 
   // Sensors: a channel with any problem. Optional inputs that never came are no fault, nor
@@ -112,7 +110,7 @@ void AlarmEvaluator::evaluate(const Estimates& e, const PredictionStatus& predic
       if (c.catenary >= 1 && c.catenary <= n) amp_mm[static_cast<size_t>(c.catenary - 1)] = c.max_amplitude_m * 1e3;
     for (int k = 1; k <= n; ++k) {
       const size_t i = static_cast<size_t>(k - 1);
-      const bool measured = e.transverse_last_t_s[i] && now_s - *e.transverse_last_t_s[i] < kTransverseCurrentS;
+      const bool measured = e.transverse_current[i];
       const double a = measured ? std::max(amp_mm[i], e.measured_transverse_mm[i]) : amp_mm[i];
       update(alarm::amplitude_id(k), a, now_s, ctx, emit, measured ? "predicted or measured" : "predicted");
     }

@@ -154,10 +154,13 @@ void Monitor::take_prediction(double now_s, std::vector<wire::OutMessage>& out) 
 
 void Monitor::publish_estimates(const Estimates& e, double now_s, std::vector<wire::OutMessage>& out) {
   const int n = config_.hoist.rope_count();
+  const wire::OperatingStateView state{alarm::operating_state_name(e.operating_state), to_string(e.state_source),
+                                       e.degraded, &e.fallback};
   publish(Kind::kEstimate, std::string(wire::kRotationPath),
-          wire::rotation_json(e.rotation, e.rotation.valid && e.operating_state != alarm::OperatingState::kUnknown,
-                              alarm::operating_state_name(e.operating_state)),
-          out);
+          wire::rotation_json(e.rotation, e.state_source == StateSource::kSpeed, state), out);
+  const std::optional<model::Load> load = e.load.valid ? std::optional(e.load.load) : std::nullopt;
+  for (const estimate::Trip& trip : e.completed_trips)
+    publish(Kind::kTrip, std::string(wire::kTripEventPath), wire::trip_json(trip, load), out);
   const double limit_mm = config_.hoist.groove_deflection_limit_m * 1e3;
   for (int k = 0; k <= n; ++k) {
     const auto& h = k == 0 ? e.drum : e.sheaves[static_cast<size_t>(k - 1)];
@@ -166,6 +169,14 @@ void Monitor::publish_estimates(const Estimates& e, double now_s, std::vector<wi
   publish(Kind::kEstimate, std::string(wire::kTensionPath), wire::tension_json(e.tension, e.load, e.equalisation), out);
   for (const auto& cat : e.modal.catenaries)
     publish(Kind::kEstimate, wire::modal_estimate_path(cat.catenary), wire::modal_json(e.modal, cat, now_s), out);
+  if (config_.topics.catenary_transverse) {
+    for (int k = 1; k <= n; ++k) {
+      const size_t i = static_cast<size_t>(k - 1);
+      publish(Kind::kEstimate, wire::transverse_estimate_path(k),
+              wire::transverse_json(now_s, e.transverse_current[i], e.measured_transverse_mm[i], config_.estimation.harmonics.window_s),
+              out);
+    }
+  }
 
   std::vector<wire::HealthProblemLine> problems;
   for (const auto& h : e.health)
@@ -174,7 +185,7 @@ void Monitor::publish_estimates(const Estimates& e, double now_s, std::vector<wi
         problems.push_back({h.name, p.message});
   publish(Kind::kEstimate, std::string(wire::kHealthPath),
           wire::health_json(ingestor_.counters(), problems, now_s, counters_.predictions_applied,
-                            counters_.alarm_transitions),
+                            counters_.alarm_transitions, {e.refused_samples, e.last_refusal}),
           out);
 }
 

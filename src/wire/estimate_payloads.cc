@@ -16,7 +16,16 @@ json number(double v) { return catenary::json::number_or_null(v); }
 
 }  // namespace
 
-json rotation_json(const estimate::RotationState& r, bool valid, const char* operating_state) {
+json rotation_json(const estimate::RotationState& r, bool valid, const OperatingStateView& state) {
+  json fallback;
+  if (state.fallback) {
+    const estimate::FallbackEstimate& f = *state.fallback;
+    fallback = {{"valid", f.valid},
+                {"state", f.valid ? json(estimate::to_string(f.state)) : json()},
+                {"speed_m_per_s", f.speed_known ? number(f.speed_m_per_s) : json()},
+                {"confidence", estimate::to_string(f.confidence)},
+                {"reason", f.reason}};
+  }
   return {{"t", number(r.t_s)},
           {"valid", valid},
           {"reason", r.reason},
@@ -24,7 +33,33 @@ json rotation_json(const estimate::RotationState& r, bool valid, const char* ope
           {"speed_m_per_s", number(r.speed_m_per_s)},
           {"accel_m_per_s2", number(r.accel_m_per_s2)},
           {"rotation_hz", number(r.rotation_hz)},
-          {"state", operating_state}};
+          {"state", state.state},
+          {"state_source", state.source},
+          {"degraded", state.degraded.empty() ? json() : json(state.degraded)},
+          {"fallback", fallback}};
+}
+
+json trip_json(const estimate::Trip& trip, const std::optional<model::Load>& load) {
+  auto optional = [](const std::optional<double>& v) { return v ? number(*v) : json(); };
+  const char* direction = estimate::direction_name(trip.direction);
+  return {{"start_t", number(trip.start_t_s)},
+          {"end_t", number(trip.end_t_s)},
+          {"cruise_start_t", optional(trip.cruise_start_t_s)},
+          {"cruise_end_t", optional(trip.cruise_end_t_s)},
+          {"direction", direction ? json(direction) : json()},
+          {"load", load ? json(*load == model::Load::kFull ? "full" : "empty") : json()},
+          {"cruise_speed_m_per_s", number(trip.cruise_speed_m_per_s)},
+          {"peak_speed_m_per_s", number(trip.peak_speed_m_per_s)},
+          {"accel_m_per_s2", optional(trip.accel_m_per_s2)},
+          {"decel_m_per_s2", optional(trip.decel_m_per_s2)},
+          {"distance_m", number(trip.distance_m)},
+          {"source", estimate::to_string(trip.source)},
+          {"degraded", trip.degraded ? json(*trip.degraded) : json()}};
+}
+
+json transverse_json(double t_s, bool valid, double amplitude_mm, double window_s) {
+  return {{"t", number(t_s)}, {"valid", valid}, {"amplitude_mm", valid ? number(amplitude_mm) : json()},
+          {"window_s", number(window_s)}};
 }
 
 json groove_json(const estimate::HarmonicEstimate& e, double t_s, double limit_mm) {
@@ -94,7 +129,8 @@ json modal_json(const estimate::ModalState& modal, const estimate::CatenaryModal
 }
 
 json health_json(const ingest::IngestCounters& c, const std::vector<HealthProblemLine>& problems, double t_s,
-                 std::uint64_t predictions_applied, std::uint64_t alarm_transitions) {
+                 std::uint64_t predictions_applied, std::uint64_t alarm_transitions,
+                 const EstimatorRefusals& refusals) {
   json rejected = json::object();
   for (size_t r = 0; r < ingest::kRejectionCount; ++r)
     if (c.rejected[r]) rejected[ingest::rejection_name(static_cast<ingest::Rejection>(r))] = c.rejected[r];
@@ -109,7 +145,9 @@ json health_json(const ingest::IngestCounters& c, const std::vector<HealthProble
           {"time_gaps", c.time_gaps},
           {"problems", list},
           {"predictions_applied", predictions_applied},
-          {"alarm_transitions", alarm_transitions}};
+          {"alarm_transitions", alarm_transitions},
+          {"refused_samples", refusals.samples},
+          {"last_refusal", refusals.last.empty() ? json() : json(refusals.last)}};
 }
 
 }  // namespace catenary::wire

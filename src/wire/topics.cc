@@ -25,6 +25,10 @@ std::string groove_estimate_path(int sheave) {
 
 std::string modal_estimate_path(int catenary) { return "estimate/modal/catenary-" + std::to_string(catenary); }
 
+std::string transverse_estimate_path(int catenary) {
+  return "estimate/transverse/catenary-" + std::to_string(catenary);
+}
+
 std::string prediction_path(int catenary) { return "prediction/catenary-" + std::to_string(catenary); }
 
 std::string collision_prediction_path(int k) {

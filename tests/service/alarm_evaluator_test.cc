@@ -21,6 +21,7 @@ Estimates steady_estimates(const config::MonitorConfig& c, const std::vector<dou
   const size_t n = size_t(c.hoist.rope_count());
   e.sheaves.resize(n);
   e.measured_transverse_mm.assign(n, 0);
+  e.transverse_current.assign(n, false);
   e.transverse_last_t_s.assign(n, std::nullopt);
   e.tension.valid = true;
   e.tension.imbalance = b;

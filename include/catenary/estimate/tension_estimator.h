@@ -61,6 +61,8 @@ class TensionEstimator {
   TensionEstimate estimate() const;
   // The latest raw (unsmoothed) pressure of each cylinder, MPa, once all have one.
   std::optional<std::vector<double>> latest_pressures_mpa() const;
+  // The time of each cylinder's latest pressure, once all have one.
+  std::optional<std::vector<double>> latest_times_s() const;
   std::size_t cylinder_count() const { return cylinders_.size(); }
 
  private:

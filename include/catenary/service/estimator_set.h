@@ -5,29 +5,46 @@
 #pragma once
 
 #include <cstddef>
+#include <deque>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "catenary/alarm/operating_context.h"
 #include "catenary/config/monitor_config.h"
 #include "catenary/estimate/amplitude_spectrum.h"
 #include "catenary/estimate/end_stop_detector.h"
+#include "catenary/estimate/fallback_state.h"
 #include "catenary/estimate/harmonic_estimator.h"
 #include "catenary/estimate/load_state.h"
 #include "catenary/estimate/modal_state.h"
 #include "catenary/estimate/rotation_tracker.h"
 #include "catenary/estimate/tension_estimator.h"
+#include "catenary/estimate/trip_detector.h"
 #include "catenary/ingest/channel_buffer.h"
 #include "catenary/ingest/health.h"
 #include "catenary/ingest/ingestor.h"
 
 namespace catenary::service {
 
+// Where the operating state came from.
+enum class StateSource {
+  kNone,      // unknown
+  kSpeed,     // the speed (or position) stream: the rotation tracker
+  kFallback,  // without a current speed stream: the groove spectrum and the cylinder pressures
+};
+const char* to_string(StateSource source);  // "none", "speed", "fallback"
+
 // One evaluation's estimates. Vectors per rope are indexed k-1.
 struct Estimates {
   double t_s = 0;                                   // the clock time of the refresh
   estimate::RotationState rotation;
+  // The operating state the alarms use: the tracker's while its stream is current, else the
+  // fallback's (state_source says which; `degraded` why the fallback is used).
   alarm::OperatingState operating_state = alarm::OperatingState::kUnknown;
+  StateSource state_source = StateSource::kNone;
+  std::string degraded;                             // empty unless state_source is kFallback
+  estimate::FallbackEstimate fallback;              // the fallback's own view, always kept
   std::vector<estimate::HarmonicEstimate> sheaves;
   estimate::HarmonicEstimate drum;
   std::optional<double> spectrum_rotation_hz;       // set when the rotation came from a spectrum
@@ -38,8 +55,15 @@ struct Estimates {
   estimate::LoadStateEstimate load;
   estimate::ModalState modal;
   std::optional<double> payload_kg;                 // the last payload message
-  std::vector<double> measured_transverse_mm;       // max |y| received, per catenary
+  std::vector<double> measured_transverse_mm;       // max |y| over the harmonic window, per catenary
   std::vector<std::optional<double>> transverse_last_t_s;
+  std::vector<bool> transverse_current;             // a transverse sample in the last 10 s
+  // Trips that ended since the previous refresh (from the speed or position stream; from the
+  // fallback only while those are silent).
+  std::vector<estimate::Trip> completed_trips;
+  // Samples the estimators refused (off-rate blocks, non-increasing times), since the start.
+  std::uint64_t refused_samples = 0;
+  std::string last_refusal;                         // the latest reason, with its channel
 };
 
 // The operating state the alarm rules see: the tracker's, or unknown when it has no valid
@@ -62,6 +86,9 @@ class EstimatorSet {
 
  private:
   void push_run(ingest::ChannelId channel, double t0_s, double dt_s, const std::vector<double>& run);
+  void push_mean_tension(double t_s);
+  void count(ingest::ChannelId channel, const estimate::PushResult& result);
+  void keep_transverse(std::size_t catenary, double t_s, double amplitude_mm);
 
   const config::MonitorConfig& config_;
   estimate::RotationTracker rotation_;
@@ -69,7 +96,12 @@ class EstimatorSet {
   estimate::HarmonicEstimator drum_harmonics_;
   estimate::TensionEstimator tension_;
   estimate::EndStopDetector end_stop_;
+  estimate::TripDetector trips_;
+  estimate::FallbackStateEstimator fallback_;
   estimate::SpectrumAnalyzer spectrum_;
+  std::optional<double> last_mean_tension_t_s_;
+  // Per catenary, (t, |y|) candidates for the window's maximum (a monotonic deque).
+  std::vector<std::deque<std::pair<double, double>>> transverse_;
   Estimates estimates_;
 };
 

@@ -11,19 +11,39 @@
 #include <nlohmann/json.hpp>
 
 #include "catenary/estimate/end_stop_detector.h"
+#include "catenary/estimate/fallback_state.h"
 #include "catenary/estimate/harmonic_estimator.h"
 #include "catenary/estimate/load_state.h"
 #include "catenary/estimate/modal_state.h"
 #include "catenary/estimate/rotation_tracker.h"
 #include "catenary/estimate/tension_estimator.h"
+#include "catenary/estimate/trip_detector.h"
 #include "catenary/ingest/health.h"
 #include "catenary/ingest/rejection.h"
 
 namespace catenary::wire {
 
 // estimate/rotation: t, valid, reason, source, speed_m_per_s, accel_m_per_s2, rotation_hz,
-// state (the operating state the alarms use: "stopped", "accelerating", ...).
-nlohmann::json rotation_json(const estimate::RotationState& r, bool valid, const char* operating_state);
+// state (the operating state the alarms use: "stopped", "accelerating", ...), state_source
+// ("speed", "fallback", "none"), degraded (why the fallback gives the state, or null), and
+// fallback {valid, state, speed_m_per_s, confidence, reason}: the fallback's own view.
+struct OperatingStateView {
+  const char* state = "unknown";
+  const char* source = "none";
+  std::string degraded;
+  const estimate::FallbackEstimate* fallback = nullptr;
+};
+nlohmann::json rotation_json(const estimate::RotationState& r, bool valid, const OperatingStateView& state);
+
+// event/trip: start_t, end_t, cruise_start_t, cruise_end_t, direction ("up", "down" or
+// null), load ("empty", "full" or null), cruise_speed_m_per_s, peak_speed_m_per_s,
+// accel_m_per_s2, decel_m_per_s2, distance_m, source ("speed", "position", "spectrum"),
+// degraded (null or why).
+nlohmann::json trip_json(const estimate::Trip& trip, const std::optional<model::Load>& load);
+
+// estimate/transverse/catenary-<k>: t, valid (a sample within the last 10 s), amplitude_mm
+// (the largest |y| over window_s), window_s.
+nlohmann::json transverse_json(double t_s, bool valid, double amplitude_mm, double window_s);
 
 // estimate/groove/sheave-<k> and /drum: t, valid, reason, source, deflection_amplitude_mm,
 // rotation_hz, turns, residual_rms_mm, samples, harmonics [{n, amplitude_mm, phase_deg}],
@@ -51,8 +71,15 @@ struct HealthProblemLine {
 
 // estimate/health: t, messages, accepted_messages, accepted_samples, rejected {reason:
 // count}, seq_gaps, time_gaps, problems [{channel, problem}], predictions_applied,
-// alarm_transitions.
+// alarm_transitions, refused_samples, last_refusal.
+// refused_samples counts the samples the estimators refused (off-rate blocks, times out of
+// order), last_refusal names the latest with its channel (or null).
+struct EstimatorRefusals {
+  std::uint64_t samples = 0;
+  std::string last;
+};
 nlohmann::json health_json(const ingest::IngestCounters& counters, const std::vector<HealthProblemLine>& problems,
-                           double t_s, std::uint64_t predictions_applied, std::uint64_t alarm_transitions);
+                           double t_s, std::uint64_t predictions_applied, std::uint64_t alarm_transitions,
+                           const EstimatorRefusals& refusals);
 
 }  // namespace catenary::wire

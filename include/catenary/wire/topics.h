@@ -34,6 +34,8 @@ std::string alarm_state_path(const alarm::AlarmId& id);
 std::string groove_estimate_path(int sheave);
 // estimate/modal/catenary-<k>.
 std::string modal_estimate_path(int catenary);
+// estimate/transverse/catenary-<k>: the measured transverse displacement.
+std::string transverse_estimate_path(int catenary);
 // prediction/catenary-<k>.
 std::string prediction_path(int catenary);
 // prediction/collision/catenary-<k>-<k+1>.
