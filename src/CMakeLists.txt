@@ -1,9 +1,13 @@
 # The numerical core: no I/O, links Eigen and nothing else.
 add_library(catenary_model
+  model/cruise_response.cc
   model/excitation.cc
+  model/fast_trip.cc
   model/galerkin.cc
+  model/gyroscopic_modes.cc
   model/natural_frequencies.cc
   model/newmark.cc
+  model/ramp_response.cc
   model/resonance.cc
   model/simulation.cc
   model/spectrum_peak.cc

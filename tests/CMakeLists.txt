@@ -14,8 +14,11 @@ endfunction()
 
 catenary_test(model_tests
   SOURCES
+    model/cruise_response_test.cc
     model/excitation_test.cc
+    model/fast_trip_test.cc
     model/galerkin_test.cc
+    model/gyroscopic_modes_test.cc
     model/natural_frequencies_test.cc
     model/newmark_test.cc
     model/paper_test.cc

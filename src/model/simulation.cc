@@ -6,6 +6,7 @@
 
 #include "catenary/model/spectrum_peak.h"
 #include "catenary/model/tension.h"
+#include "trip_instants.h"
 
 namespace catenary::model {
 
@@ -24,57 +25,10 @@ SimulationResult simulate_trip(const CatenaryCase& c, const SimulationSettings& 
     return result;
   }
   const HoistParameters& h = c.hoist;
-  const double per_radius = 1.0 / h.wheel_radius_m;  // rad per m of rope: theta = s / R
   const double length = h.catenary_length_m;
   const double x_out = st.output_position * length;
-
-  // sin and cos of the rotation angle, advanced by the small step in angle (a rotation by
-  // dtheta, Taylor series to ~1e-20 for |dtheta| <= 0.05) rather than by a sincos call each
-  // step; recomputed exactly every 1024 steps so rounding cannot accumulate.
-  struct AngleTrig {
-    double theta = 0, sin_t = 0, cos_t = 1;
-    int since_exact = 1 << 30;
-    void advance(double to) {
-      const double d = to - theta;
-      if (++since_exact >= 1024 || std::abs(d) > 0.05) {
-        sin_t = std::sin(to);
-        cos_t = std::cos(to);
-        since_exact = 0;
-      } else {
-        // Constant reciprocals, not divisions: the compiler may not turn x / 6 into a product.
-        constexpr double k1_6 = 1.0 / 6, k1_20 = 1.0 / 20, k1_12 = 1.0 / 12, k1_30 = 1.0 / 30;
-        const double d2 = d * d;
-        const double sd = d * (1 - d2 * k1_6 * (1 - d2 * k1_20));
-        const double cd = 1 - 0.5 * d2 * (1 - d2 * k1_12 * (1 - d2 * k1_30));
-        const double sn = sin_t * cd + cos_t * sd;
-        cos_t = cos_t * cd - sin_t * sd;
-        sin_t = sn;
-      }
-      theta = to;
-    }
-  } trig;
-
-  // State of the span at time t: kinematics -> tension (Eqs. 2-4) and groove motion (Eq. 6).
-  struct Instant {
-    SpanState span;
-    GrooveMotion e1, e2;
-  };
-  const int max_order = std::max(c.drum.max_order(), c.sheave.max_order());
-  size_t segment = 0;
-  WheelAngle angle;  // updated in place each step
-  auto instant_at = [&](double t) {
-    const KinematicState k = c.speed.at(t, &segment);
-    const double up_accel = -k.accel_m_per_s2;  // c > 0: descending, so a_up = -dc/dt
-    const double tension =
-        c.imbalance * mean_rope_tension_n(h, c.payload_kg, hanging_length_m(h, c.trip, k.position_m),
-                                          up_accel);
-    // Drum and sheaves share the radius R, so one angle serves both grooves.
-    trig.advance(k.position_m * per_radius);
-    angle.set(trig.theta, k.speed_m_per_s * per_radius, k.accel_m_per_s2 * per_radius,
-              trig.sin_t, trig.cos_t, max_order);
-    return Instant{{k.speed_m_per_s, k.accel_m_per_s2, tension}, c.drum.at(angle),
-                   c.sheave.at(angle)};
-  };
+  TripInstants instants(h, c.trip, c.speed, c.imbalance, c.payload_kg, c.drum, c.sheave);
+  auto instant_at = [&](double t) { return instants.at(t); };
 
   const GalerkinBasis basis(st.mode_count, length, h.main_rope_density_kg_per_m);
   NewmarkIntegrator integrator(basis, st.time_step_s, st.damping_ratio);

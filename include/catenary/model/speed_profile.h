@@ -57,6 +57,9 @@ class SpeedProfile {
   double end_s() const { return times_s_.back(); }
   double duration_s() const { return end_s() - start_s(); }
   double max_abs_speed_m_per_s() const;
+  // The knots (t_i, c_i): c' is constant between neighbours.
+  const std::vector<double>& knot_times_s() const { return times_s_; }
+  const std::vector<double>& knot_speeds_m_per_s() const { return speeds_; }
 
   // The longest interval of constant speed (|dc/dt| <= accel_tolerance) at a speed of at
   // least half the maximum: the "constant-speed part" of a trip. nullopt if none.

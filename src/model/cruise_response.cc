@@ -1,0 +1,268 @@
+#include "catenary/model/cruise_response.h"
+
+#include <Eigen/StdVector>
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <map>
+#include <numeric>
+
+#include "peak_search.h"
+
+namespace catenary::model {
+
+using cd = std::complex<double>;
+
+namespace {
+
+// Below this |a - b| t a forcing exponential counts as resonant with a mode over the cruise:
+// its term is evaluated as t e^{bt} phi1((a - b) t) (Taylor series to x^4, error < 1e-17)
+// instead of as two exponentials whose difference would lose log10(1 / |a - b| t) digits.
+constexpr double kResonantProduct = 1e-3;
+
+// phi1(x) = (e^x - 1)/x for |x| <= kResonantProduct.
+cd phi1_small(cd x) { return 1.0 + x * (0.5 + x * (1.0 / 6 + x * (1.0 / 24 + x / 120.0))); }
+
+}  // namespace
+
+cd exp_divided_difference(cd a, cd b, double t) {
+  const cd x = (a - b) * t;
+  if (std::abs(x) > 1) return (std::exp(a * t) - std::exp(b * t)) / (a - b);
+  // t e^{(a+b)t/2} sinh(x/2)/(x/2): no cancellation for small x.
+  const cd w = 0.5 * x;
+  const cd sinhc = std::abs(w) < 1e-4 ? 1.0 + w * w / 6.0 : std::sinh(w) / w;
+  return t * std::exp(0.5 * (a + b) * t) * sinhc;
+}
+
+CruiseSolution::CruiseSolution(const NormalizedModes& modes, const ModalCoefficients& co,
+                               double length, double rho, const CruiseInput& in)
+    : right_(modes.right),
+      scales_(span_scales(length, rho, in.tension_n, in.speed_m_per_s)),
+      duration_s_(in.duration_s),
+      theta0_(in.theta0_rad),
+      rate_(in.speed_m_per_s / in.wheel_radius_m) {
+  const int n = modes.mode_count();
+  const double m = scales_.modal_mass_kg, w0 = scales_.omega0_rad_per_s, sm = std::sqrt(m);
+  const double c = in.speed_m_per_s, xi = in.output_position;
+  lambda_ = w0 * modes.mu;
+  const Eigen::VectorXd q0 = in.q0.size() == n ? in.q0 : Eigen::VectorXd::Zero(n);
+  const Eigen::VectorXd v0 = in.v0.size() == n ? in.v0 : Eigen::VectorXd::Zero(n);
+  alpha0_ = model::modal_state(modes, scales_, q0, v0);
+  output_ = (2.0 / (sm * w0)) * co.output;
+
+  // e1 and e2 as Im sum_n e_n e^{i Omega_n t}, one complex amplitude per harmonic order.
+  std::map<int, std::pair<cd, cd>> orders;  // n -> (e1_n, e2_n)
+  auto add = [&](const GrooveExcitation* g, bool sheave) {
+    if (!g) return;
+    for (const Harmonic& h : g->harmonics()) {
+      const cd e = h.amplitude_m * std::exp(cd(0, h.order * theta0_ + h.phase_rad));
+      auto& slot = orders[h.order];
+      (sheave ? slot.second : slot.first) += e;
+    }
+  };
+  add(in.drum, false);
+  add(in.sheave, true);
+  for (const auto& [order, e] : orders) {
+    const double om = order * rate_;
+    const cd e1 = e.first, e2 = e.second;
+    const cd acc1 = -om * om * e1, acc2 = -om * om * e2;      // e'' amplitudes
+    const cd moving = 2 * c * cd(0, om) * (e2 - e1);           // 2c(e2' - e1'), c' = 0
+    omega_.push_back(om);
+    boundary_.push_back(cd(0, -1) * ((1 - xi) * e1 + xi * e2));
+    for (int k = 0; k < n; ++k) {
+      // l_k (0, F/sqrt(m)) = (G e^{i Om t} - G' e^{-i Om t}) / 2i, G from F_n, G' from conj(F_n).
+      const cd g = (rho * length * (co.drum(k) * acc1 + co.sheave(k) * acc2) + rho * co.moving(k) * moving) / sm;
+      const cd gc = (rho * length * (co.drum(k) * std::conj(acc1) + co.sheave(k) * std::conj(acc2)) +
+                     rho * co.moving(k) * std::conj(moving)) / sm;
+      pairs_.push_back({k, cd(0, om), g / cd(0, 2)});
+      pairs_.push_back({k, cd(0, -om), -gc / cd(0, 2)});
+    }
+  }
+}
+
+Eigen::VectorXcd CruiseSolution::modal_state(double t) const {
+  // One exponential per mode and per forcing exponential; E(a, lambda, t) from them, or by
+  // exp_divided_difference where a is within 1/t of lambda (no digits lost either way).
+  const Eigen::Index n = alpha0_.size();
+  Eigen::VectorXcd alpha(n), el(n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    el(k) = std::exp(lambda_(k) * t);
+    alpha(k) = el(k) * alpha0_(k);
+  }
+  // pairs_ holds, per order, (+i Omega, -i Omega) for each mode in turn.
+  const size_t per_order = size_t(2 * n);
+  std::vector<cd> e_plus(omega_.size());
+  for (size_t o = 0; o < omega_.size(); ++o) e_plus[o] = std::exp(cd(0, omega_[o] * t));
+  for (size_t i = 0; i < pairs_.size(); ++i) {
+    const Pair& p = pairs_[i];
+    const cd ea = i % 2 == 0 ? e_plus[i / per_order] : std::conj(e_plus[i / per_order]);
+    const cd d = p.a - lambda_(p.mode);
+    alpha(p.mode) += p.g * (std::abs(d) * t > 1 ? (ea - el(p.mode)) / d : exp_divided_difference(p.a, lambda_(p.mode), t));
+  }
+  return alpha;
+}
+
+double CruiseSolution::displacement_m(double t) const {
+  const Eigen::VectorXcd alpha = modal_state(t);
+  double y = (output_.array() * alpha.array()).real().sum();
+  for (size_t i = 0; i < omega_.size(); ++i) y += (boundary_[i] * std::exp(cd(0, omega_[i] * t))).real();
+  return y;
+}
+
+void CruiseSolution::state(double t, Eigen::VectorXd* q, Eigen::VectorXd* v) const {
+  NormalizedModes m;
+  m.right = right_;
+  m.mu = lambda_ / scales_.omega0_rad_per_s;
+  physical_state(m, scales_, modal_state(t), q, v);
+}
+
+CruiseSolution::Terms CruiseSolution::terms(const std::vector<bool>& keep, const std::vector<bool>& resolve,
+                                            double unresolved_m) const {
+  Terms t;
+  t.unresolved_m = unresolved_m;
+  for (double om : omega_) t.resolved_rad_per_s = std::max(t.resolved_rad_per_s, std::abs(om));
+  for (Eigen::Index k = 0; k < lambda_.size(); ++k)
+    if (resolve[size_t(k)]) t.resolved_rad_per_s = std::max(t.resolved_rad_per_s, std::abs(lambda_(k).imag()));
+  const double T = duration_s_;
+  std::vector<cd> free(static_cast<size_t>(alpha0_.size()));
+  for (Eigen::Index k = 0; k < alpha0_.size(); ++k) free[size_t(k)] = alpha0_(k);
+  std::vector<cd> forced(omega_.size(), 0.0);  // coefficient of e^{i Omega_n t}
+  const size_t per_order = static_cast<size_t>(2 * alpha0_.size());
+  for (size_t i = 0; i < pairs_.size(); ++i) {
+    const Pair& p = pairs_[i];
+    if (!keep[size_t(p.mode)]) continue;
+    const cd lam = lambda_(p.mode), d = p.a - lam;
+    const cd o = output_(p.mode);
+    if (std::abs(d) * T < kResonantProduct) {
+      t.rc.push_back(o * p.g);
+      t.rs.push_back(lam);
+      t.rd.push_back(d);
+      continue;
+    }
+    // g (e^{at} - e^{lam t}) / d: the free part joins the mode, the forced part its order.
+    free[size_t(p.mode)] -= p.g / d;
+    const size_t order = i / per_order;
+    const cd f = o * p.g / d;
+    // Pairs alternate +i Omega, -i Omega; Re(f e^{-i Om t}) = Re(conj(f) e^{i Om t}).
+    forced[order] += i % 2 == 0 ? f : std::conj(f);
+  }
+  for (size_t k = 0; k < free.size(); ++k) {
+    if (!keep[k]) continue;
+    t.c.push_back(output_(Eigen::Index(k)) * free[k]);
+    t.s.push_back(lambda_(Eigen::Index(k)));
+  }
+  for (size_t i = 0; i < omega_.size(); ++i) {
+    t.c.push_back(forced[i] + boundary_[i]);
+    t.s.push_back(cd(0, omega_[i]));
+  }
+  return t;
+}
+
+Peak CruiseSolution::peak_of(const Terms& t) const {
+  const double T = duration_s_;
+  const double f_hi = t.resolved_rad_per_s / (2 * std::acos(-1.0));
+  auto value = [&](double time, double* d1, double* d2) {
+    cd y = 0, y1 = 0, y2 = 0;
+    for (size_t j = 0; j < t.c.size(); ++j) {
+      const cd e = t.c[j] * std::exp(t.s[j] * time);
+      y += e;
+      y1 += t.s[j] * e;
+      y2 += t.s[j] * t.s[j] * e;
+    }
+    for (size_t j = 0; j < t.rc.size(); ++j) {
+      // E = e^{s t} h(t), h = t phi1(d t): E' = s E + e^{(s+d)t}, E'' = s E' + (s+d) e^{(s+d)t}.
+      const cd es = std::exp(t.rs[j] * time), ea = std::exp((t.rs[j] + t.rd[j]) * time);
+      const cd e = es * time * phi1_small(t.rd[j] * time);
+      const cd e1 = t.rs[j] * e + ea, e2 = t.rs[j] * e1 + (t.rs[j] + t.rd[j]) * ea;
+      y += t.rc[j] * e;
+      y1 += t.rc[j] * e1;
+      y2 += t.rc[j] * e2;
+    }
+    if (d1) *d1 = y1.real();
+    if (d2) *d2 = y2.real();
+    return y.real();
+  };
+  if (!(T > 0)) return {std::abs(value(0, nullptr, nullptr)), 0};
+
+  // 16 samples per period of the fastest component (at least 8 samples in all).
+  const long count = std::clamp<long>(long(std::ceil(T * f_hi * kSamplesPerPeriod)) + 1, 8, kMaxPeakSamples);
+  const double dt = T / double(count - 1);
+  thread_local std::vector<double> y;
+  y.assign(static_cast<size_t>(count), 0.0);
+  // Blocks of 8 samples: y[8b + m] = Re sum_j z_j rho_j^m, z_j = c_j e^{s_j 8 b dt}, eight
+  // samples of a term in two vector registers; z_j is recomputed exactly every 64 blocks so
+  // that rounding cannot accumulate.
+  constexpr int kBlock = 8;
+  using Block = Eigen::Array<double, kBlock, 1>;
+  const size_t terms = t.c.size();
+  std::vector<cd> z(terms), step(terms);
+  std::vector<Block, Eigen::aligned_allocator<Block>> rr(terms), ri(terms);
+  for (size_t j = 0; j < terms; ++j) {
+    for (int m = 0; m < kBlock; ++m) {
+      const cd r = std::exp(t.s[j] * (m * dt));
+      rr[j](m) = r.real();
+      ri[j](m) = r.imag();
+    }
+    step[j] = std::exp(t.s[j] * (kBlock * dt));
+  }
+  const long blocks = (count + kBlock - 1) / kBlock;
+  for (long b = 0; b < blocks; ++b) {
+    if (b % 64 == 0)
+      for (size_t j = 0; j < terms; ++j) z[j] = t.c[j] * std::exp(t.s[j] * (double(b * kBlock) * dt));
+    Block out = Block::Zero();
+    for (size_t j = 0; j < terms; ++j) {
+      out += z[j].real() * rr[j] - z[j].imag() * ri[j];
+      z[j] *= step[j];
+    }
+    const long first = b * kBlock;
+    const int valid = int(std::min<long>(kBlock, count - first));
+    for (int m = 0; m < valid; ++m) y[size_t(first + m)] = out(m);
+  }
+  for (size_t j = 0; j < t.rc.size(); ++j) {
+    cd e = 1.0;
+    const cd r = std::exp(t.rs[j] * dt);
+    for (long i = 0; i < count; ++i) {
+      if (i % 512 == 0) e = std::exp(t.rs[j] * (double(i) * dt));
+      const double time = double(i) * dt;
+      y[size_t(i)] += (t.rc[j] * e * time * phi1_small(t.rd[j] * time)).real();
+      e *= r;
+    }
+  }
+  return refine_peak(y, dt, [&](double time, double* d1, double* d2) { return value(time, d1, d2); }, 0.0,
+                     true, t.unresolved_m);
+}
+
+Peak CruiseSolution::peak() const {
+  const int n = static_cast<int>(alpha0_.size());
+  // Bound on mode k's whole share of y: |output_k| (|alpha_k(0)| + sum |g| min(T, 2/|a - lambda|)),
+  // since |E(a, b, t)| <= min(t, 2/|a - b|) when Re a, Re b <= 0.
+  std::vector<double> bound(static_cast<size_t>(n), 0.0);
+  for (int k = 0; k < n; ++k) bound[size_t(k)] = std::abs(alpha0_(k));
+  for (const Pair& p : pairs_) {
+    const double d = std::abs(p.a - lambda_(p.mode));
+    bound[size_t(p.mode)] += std::abs(p.g) * std::min(duration_s_, d > 0 ? 2 / d : duration_s_);
+  }
+  for (int k = 0; k < n; ++k) bound[size_t(k)] *= std::abs(output_(k));
+  const double largest = *std::max_element(bound.begin(), bound.end());
+  // Sampled: the modes above kNegligible of the largest; sampled finely enough for their
+  // own frequency: those above kResolved of it (and the forcing). The others' whole share
+  // widens the window of candidate peaks (refine_peak).
+  std::vector<bool> keep(static_cast<size_t>(n)), resolve(static_cast<size_t>(n));
+  double left_out = 0, unresolved = 0;
+  for (int k = 0; k < n; ++k) {
+    const double b = bound[size_t(k)];
+    keep[size_t(k)] = b > kNegligible * largest;
+    resolve[size_t(k)] = b > kResolved * largest;
+    if (!keep[size_t(k)]) left_out += b;
+    else if (!resolve[size_t(k)]) unresolved += b;
+  }
+  Peak p = peak_of(terms(keep, resolve, unresolved));
+  if (left_out > 10 * kNegligible * p.value_m) {
+    std::fill(keep.begin(), keep.end(), true);
+    std::fill(resolve.begin(), resolve.end(), true);
+    p = peak_of(terms(keep, resolve, 0.0));
+  }
+  return p;
+}
+
+}  // namespace catenary::model

@@ -1,0 +1,311 @@
+#include "catenary/model/fast_trip.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "catenary/model/galerkin.h"
+#include "catenary/model/newmark.h"
+#include "catenary/model/spectrum_peak.h"
+#include "catenary/model/tension.h"
+#include "trip_instants.h"
+
+namespace catenary::model {
+
+namespace {
+
+using std::numbers::pi;
+
+// The cruise is cut into at most this many segments of constant tension.
+constexpr int kMaxCruiseSegments = 256;
+// The dominant frequency is taken from y every 10 ms over the cruise (as simulate_trip does).
+constexpr double kSpectrumStepS = 0.01;
+
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+}  // namespace
+
+const char* phase_name(TripPhase p) {
+  switch (p) {
+    case TripPhase::kAcceleration: return "acceleration";
+    case TripPhase::kCruise: return "cruise";
+    case TripPhase::kDeceleration: return "deceleration";
+  }
+  return "cruise";
+}
+
+std::string FastTripSettings::validate() const {
+  if (mode_count < 1 || mode_count > 256) return "mode count must be 1..256";
+  if (!(damping_ratio >= 0) || damping_ratio >= 1) return "damping ratio must be in [0, 1)";
+  if (!(output_position >= 0 && output_position <= 1)) return "output position must be in [0, 1] of L";
+  if (!(newmark_time_step_s > 0) || !std::isfinite(newmark_time_step_s)) return "time step must be > 0 s";
+  if (!(cruise_phase_tolerance_rad > 0)) return "cruise phase tolerance must be > 0 rad";
+  return {};
+}
+
+std::optional<std::pair<double, double>> gyroscopic_range(const HoistParameters& h, const TripProfile& trip,
+                                                          double payload, double b_lo, double b_hi,
+                                                          std::string* error) {
+  (void)b_hi;  // eps is largest at the band's lowest tension
+  const SpeedProfile speed = SpeedProfile::trapezoidal(trip);
+  const double rho = h.main_rope_density_kg_per_m, length = h.catenary_length_m;
+  double lo = 0, hi = 0;
+  // Every 50 ms and both sides of every knot (c' and with it P jump there).
+  std::vector<std::pair<double, double>> points;  // (t, c')
+  const auto& knots = speed.knot_times_s();
+  for (size_t i = 0; i + 1 < knots.size(); ++i) {
+    const double accel = (speed.knot_speeds_m_per_s()[i + 1] - speed.knot_speeds_m_per_s()[i]) / (knots[i + 1] - knots[i]);
+    const int count = std::max(1, int(std::ceil((knots[i + 1] - knots[i]) / 0.05)));
+    for (int k = 0; k <= count; ++k) points.push_back({knots[i] + (knots[i + 1] - knots[i]) * k / count, accel});
+  }
+  for (const auto& [t, accel] : points) {
+    const KinematicState k = speed.at(t);
+    const double p = b_lo * mean_rope_tension_n(h, payload, hanging_length_m(h, trip, k.position_m), -accel);
+    const double c = k.speed_m_per_s;
+    if (!(p > rho * c * c)) {
+      if (error)
+        *error = "at b = " + number(b_lo) + " the rope speed " + number(std::abs(c)) +
+                 " m/s reaches the critical speed sqrt(P/rho) = " + number(std::sqrt(std::max(0.0, p) / rho)) + " m/s";
+      return std::nullopt;
+    }
+    const double eps = span_scales(length, rho, p, c).gyroscopic;
+    lo = std::min(lo, eps);
+    hi = std::max(hi, eps);
+  }
+  // A margin for the nodes between the points.
+  return std::pair{lo * 1.001, hi * 1.001};
+}
+
+std::optional<TripPlan> TripPlan::make(const HoistParameters& h, const TripProfile& trip, double payload,
+                                       const GrooveExcitation& drum, const GrooveExcitation& sheave,
+                                       const FastTripSettings& st, double b_lo, double b_hi, std::string* error,
+                                       std::shared_ptr<const ModeTable> table) {
+  auto fail = [&](std::string why) {
+    if (error) *error = std::move(why);
+    return std::nullopt;
+  };
+  if (std::string why = st.validate(); !why.empty()) return fail(why);
+  if (!(trip.distance_m > 0 && trip.cruise_speed_m_per_s > 0 && trip.acceleration_m_per_s2 > 0 &&
+        trip.deceleration_m_per_s2 > 0))
+    return fail("the trip needs a positive distance, cruise speed, acceleration and deceleration");
+  if (!(b_lo > 0 && b_hi >= b_lo)) return fail("the imbalance band must be 0 < b_lo <= b_hi");
+  std::string why;
+  const auto range = gyroscopic_range(h, trip, payload, b_lo, b_hi, &why);
+  if (!range) return fail(why);
+  if (table) {
+    if (table->mode_count() != st.mode_count || table->damping_ratio() != st.damping_ratio ||
+        table->output_position() != st.output_position)
+      return fail("the shared mode table was built for other settings");
+    if (!table->covers(range->first) || !table->covers(range->second))
+      return fail("the shared mode table does not cover eps in [" + number(range->first) + ", " +
+                  number(range->second) + "]");
+  } else {
+    auto built = ModeTable::build(st.mode_count, st.damping_ratio, st.output_position, range->first, range->second, &why);
+    if (!built) return fail(why);
+    table = std::make_shared<const ModeTable>(std::move(*built));
+  }
+
+  TripPlan plan;
+  plan.hoist_ = h;
+  plan.trip_ = trip;
+  plan.payload_kg_ = payload;
+  plan.drum_ = drum;
+  plan.sheave_ = sheave;
+  plan.settings_ = st;
+  plan.b_lo_ = b_lo;
+  plan.b_hi_ = b_hi;
+  plan.speed_ = SpeedProfile::trapezoidal(trip);
+  plan.table_ = std::move(table);
+
+  const double rho = h.main_rope_density_kg_per_m, length = h.catenary_length_m, radius = h.wheel_radius_m;
+  const int max_order = std::max(drum.max_order(), sheave.max_order());
+  const auto& knots = plan.speed_.knot_times_s();
+  const auto& speeds = plan.speed_.knot_speeds_m_per_s();
+  double top_speed = 0;
+  for (double c : speeds) top_speed = std::max(top_speed, std::abs(c));
+  // Upper bounds over the band and the trip: the highest P_A is at rest or cruise.
+  double pa_max = 0;
+  for (double t : knots)
+    for (double a : {-trip.acceleration_m_per_s2, 0.0, trip.deceleration_m_per_s2})
+      pa_max = std::max(pa_max, mean_rope_tension_n(h, payload, hanging_length_m(h, trip, plan.speed_.at(t).position_m), a));
+  const double wave_max = std::sqrt(b_hi * pa_max / rho);
+  const double omega_top = st.mode_count * pi * wave_max / length;
+  const double f1_max = wave_max / (2 * length);
+  const double forcing_max = max_order * top_speed / radius;
+  const double step = ramp_step_s(forcing_max, omega_top, f1_max);
+
+  for (size_t i = 0; i + 1 < knots.size(); ++i) {
+    Phase ph;
+    ph.t0_s = knots[i];
+    ph.t1_s = knots[i + 1];
+    if (!(ph.t1_s > ph.t0_s)) continue;
+    if (speeds[i] == speeds[i + 1]) {
+      ph.kind = TripPhase::kCruise;
+      ph.speed_m_per_s = speeds[i];
+      const double c = speeds[i];
+      auto pa_at = [&](double t) {
+        return mean_rope_tension_n(h, payload, hanging_length_m(h, trip, plan.speed_.at(t).position_m), 0.0);
+      };
+      const double duration = ph.t1_s - ph.t0_s;
+      const double drift = std::abs(pa_at(ph.t1_s) - pa_at(ph.t0_s)) * b_hi / duration;  // dP/dt, N/s
+      const double pa_min = std::min(pa_at(ph.t0_s), pa_at(ph.t1_s));
+      const double p_eff = b_lo * pa_min - rho * c * c;
+      const double omega_ref = 1.2 * std::max(forcing_max, pi * std::sqrt(b_hi * pa_max / rho) / length);
+      // A constant P in a segment of length tau misses the phase by at most omega' tau^2 / 8.
+      const double omega_rate = omega_ref * drift / (2 * p_eff);
+      int segments = int(std::ceil(std::sqrt(omega_rate * duration * duration / (8 * st.cruise_phase_tolerance_rad))));
+      segments = std::clamp(segments, 1, kMaxCruiseSegments);
+      for (int s = 0; s < segments; ++s) {
+        const double a = ph.t0_s + duration * s / segments, b = ph.t0_s + duration * (s + 1) / segments;
+        ph.segment_start_s.push_back(a);
+        ph.segment_mean_tension_n.push_back(pa_at(0.5 * (a + b)));
+      }
+      ph.segment_start_s.push_back(ph.t1_s);
+    } else {
+      ph.kind = std::abs(speeds[i + 1]) > std::abs(speeds[i]) ? TripPhase::kAcceleration : TripPhase::kDeceleration;
+      if (st.ramps == RampMethod::kModal)
+        ph.ramp = ramp_forcing(h, trip, plan.speed_, payload, drum, sheave, st.output_position, ph.t0_s, ph.t1_s, step);
+    }
+    plan.phases_.push_back(std::move(ph));
+  }
+  return plan;
+}
+
+double TripPlan::cruise_tension_n(double b) const {
+  // Halfway along the cruise, or at the top speed of a triangular trip (a = 0 there too).
+  for (const Phase& ph : phases_) {
+    if (ph.kind != TripPhase::kCruise) continue;
+    const double t = 0.5 * (ph.t0_s + ph.t1_s);
+    return b * mean_rope_tension_n(hoist_, payload_kg_, hanging_length_m(hoist_, trip_, speed_.at(t).position_m), 0.0);
+  }
+  double t_top = 0, c_top = 0;
+  for (size_t i = 0; i < speed_.knot_times_s().size(); ++i)
+    if (std::abs(speed_.knot_speeds_m_per_s()[i]) > c_top)
+      c_top = std::abs(speed_.knot_speeds_m_per_s()[i]), t_top = speed_.knot_times_s()[i];
+  return b * mean_rope_tension_n(hoist_, payload_kg_, hanging_length_m(hoist_, trip_, speed_.at(t_top).position_m), 0.0);
+}
+
+bool TripPlan::run_newmark(const Phase& ph, double b, Eigen::VectorXd* q, Eigen::VectorXd* v, Peak* peak) const {
+  const double length = hoist_.catenary_length_m;
+  const GalerkinBasis basis(settings_.mode_count, length, hoist_.main_rope_density_kg_per_m);
+  const long steps = std::max(1L, std::lround((ph.t1_s - ph.t0_s) / settings_.newmark_time_step_s));
+  const double dt = (ph.t1_s - ph.t0_s) / double(steps);
+  NewmarkIntegrator nm(basis, dt, settings_.damping_ratio);
+  const double xi = settings_.output_position;
+  nm.set_output_position(xi * length);
+  TripInstants instants(hoist_, trip_, speed_, b, payload_kg_, drum_, sheave_);
+  Instant in = instants.at(ph.t0_s);
+  nm.start(in.span, in.e1, in.e2, *q, *v);
+  auto observe = [&](double t) {
+    const double y = nm.modal_displacement_at_output_m() + in.e1.displacement_m * (1 - xi) + in.e2.displacement_m * xi;
+    if (std::abs(y) > peak->value_m) *peak = {std::abs(y), t};
+    return std::isfinite(y);
+  };
+  *peak = {};
+  observe(ph.t0_s);
+  for (long k = 1; k <= steps; ++k) {
+    const double t = k == steps ? ph.t1_s : ph.t0_s + double(k) * dt;
+    in = instants.at(t);
+    if (!(in.span.tension_n > hoist_.main_rope_density_kg_per_m * in.span.speed_m_per_s * in.span.speed_m_per_s)) return false;
+    nm.step(in.span, in.e1, in.e2);
+    if (!observe(t)) return false;
+  }
+  *q = nm.displacement();
+  *v = nm.velocity();
+  return true;
+}
+
+FastTripResult TripPlan::run(double b, bool dominant) const {
+  FastTripResult r;
+  const double slack = 1e-9 * std::max(1.0, b_hi_);
+  if (!(b >= b_lo_ - slack && b <= b_hi_ + slack)) {
+    r.message = "b = " + number(b) + " is outside the plan's band [" + number(b_lo_) + ", " + number(b_hi_) + "]";
+    return r;
+  }
+  const HoistParameters& h = hoist_;
+  const double rho = h.main_rope_density_kg_per_m, length = h.catenary_length_m;
+  const ModeTable& table = *table_;
+  Eigen::VectorXd q, v;
+  std::vector<double> spectrum;
+  auto take = [&](const Peak& p, TripPhase kind) {
+    if (p.value_m > r.max_abs_displacement_m || (r.max_abs_displacement_m == 0 && p.value_m == 0)) {
+      r.max_abs_displacement_m = p.value_m;
+      r.time_of_max_s = p.time_s;
+      r.phase_of_max = kind;
+    }
+  };
+  auto critical = [&](double t) {
+    return "at b = " + number(b) + " the rope speed reaches the critical speed sqrt(P/rho) (t = " + number(t) + " s)";
+  };
+  for (const Phase& ph : phases_) {
+    if (ph.kind != TripPhase::kCruise) {
+      if (settings_.ramps == RampMethod::kNewmark) {
+        Peak p;
+        if (!run_newmark(ph, b, &q, &v, &p)) {
+          r.message = critical(ph.t0_s);
+          return r;
+        }
+        take(p, ph.kind);
+        continue;
+      }
+      const bool last = &ph == &phases_.back();
+      const auto res = integrate_ramp(ph.ramp, b, table, length, rho, q, v, !last);
+      if (!res) {
+        r.message = critical(ph.t0_s);
+        return r;
+      }
+      take(res->peak, ph.kind);
+      q = res->q;
+      v = res->v;
+      continue;
+    }
+    for (size_t s = 0; s + 1 < ph.segment_start_s.size(); ++s) {
+      const double t0 = ph.segment_start_s[s], t1 = ph.segment_start_s[s + 1];
+      const double p = b * ph.segment_mean_tension_n[s], c = ph.speed_m_per_s;
+      if (!(p > rho * c * c)) {
+        r.message = critical(t0);
+        return r;
+      }
+      const SpanScales sc = span_scales(length, rho, p, c);
+      if (!table.covers(sc.gyroscopic)) {
+        r.message = "eps = " + number(sc.gyroscopic) + " is outside the mode table";
+        return r;
+      }
+      const NormalizedModes modes = table.modes(sc.gyroscopic);
+      ModalCoefficients co;
+      table.coefficients(sc.gyroscopic, &co);
+      CruiseInput in;
+      in.duration_s = t1 - t0;
+      in.speed_m_per_s = c;
+      in.tension_n = p;
+      in.wheel_radius_m = h.wheel_radius_m;
+      in.theta0_rad = speed_.at(t0).position_m / h.wheel_radius_m;
+      in.output_position = settings_.output_position;
+      in.drum = &drum_;
+      in.sheave = &sheave_;
+      in.q0 = q;
+      in.v0 = v;
+      const CruiseSolution sol(modes, co, length, rho, in);
+      Peak pk = sol.peak();
+      pk.time_s += t0;
+      take(pk, TripPhase::kCruise);
+      if (dominant) {
+        for (double t = spectrum.empty() ? 0.0 : kSpectrumStepS - std::fmod(t0 - ph.t0_s, kSpectrumStepS);
+             t <= in.duration_s; t += kSpectrumStepS)
+          spectrum.push_back(sol.displacement_m(t));
+      }
+      sol.state(in.duration_s, &q, &v);
+    }
+  }
+  r.cruise_tension_n = cruise_tension_n(b);
+  if (dominant && spectrum.size() >= 8) r.dominant_frequency_hz = dominant_frequency_hz(spectrum, kSpectrumStepS);
+  r.ok = std::isfinite(r.max_abs_displacement_m);
+  if (!r.ok) r.message = "the response is not finite";
+  return r;
+}
+
+}  // namespace catenary::model

@@ -1,0 +1,192 @@
+#include "catenary/model/cruise_response.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <complex>
+#include <numbers>
+
+#include "catenary/model/galerkin.h"
+#include "catenary/model/natural_frequencies.h"
+#include "catenary/model/newmark.h"
+
+namespace catenary::model {
+namespace {
+
+using cd = std::complex<double>;
+using std::numbers::pi;
+constexpr double kRho = 7.86;
+constexpr double kLength = 43.74;
+
+// (e^{at} - e^{bt})/(a - b) in long double, by the series t e^{bt} sum (x^k / (k+1)!) for
+// small x = (a - b)t and directly otherwise: a reference 3 digits finer than double.
+std::complex<long double> reference_dd(cd a, cd b, double t) {
+  using ld = long double;
+  const std::complex<ld> al(a.real(), a.imag()), bl(b.real(), b.imag());
+  const std::complex<ld> x = (al - bl) * ld(t);
+  if (std::abs(x) > 0.5L) return (std::exp(al * ld(t)) - std::exp(bl * ld(t))) / (al - bl);
+  std::complex<ld> sum = 0, term = 1;
+  for (int k = 0; k < 30; ++k) {
+    term /= ld(k + 1);
+    sum += term;
+    term *= x;
+  }
+  return ld(t) * std::exp(bl * ld(t)) * sum;
+}
+
+// The divided difference keeps full precision as a -> b (a plain difference of exponentials
+// would lose up to 16 digits) and is t e^{bt} at a = b. Precision: the phases reach
+// 8.6 * 58 = 500 rad, whose rounding in double is 500 * 1.1e-16 = 6e-14 of the result.
+TEST(CruiseResponse, ExpDividedDifferenceIsExactAtAndNearResonance) {
+  const cd b(-0.01, 8.6);
+  const double t = 58.0;
+  for (double gap : {0.0, 1e-15, 1e-12, 1e-9, 1e-6, 1e-4, 1e-2, 0.3, 3.0}) {
+    for (cd dir : {cd(0, 1), cd(0, -1), cd(-1, 0), cd(-0.6, 0.8)}) {
+      const cd a = b + gap * dir;
+      const auto ref = reference_dd(a, b, t);
+      const cd got = exp_divided_difference(a, b, t);
+      const cd r(double(ref.real()), double(ref.imag()));
+      EXPECT_LT(std::abs(got - r), 2e-13 * std::abs(r)) << "gap " << gap;
+    }
+  }
+  EXPECT_LT(std::abs(exp_divided_difference(b, b, t) - t * std::exp(b * t)), 1e-14 * t);
+}
+
+struct Span {
+  double tension_n, speed_m_per_s, radius_m;
+};
+
+// A cruise integrated by Newmark at dt (the reference): y at midspan every step and the
+// final state.
+struct NewmarkCruise {
+  std::vector<double> y;
+  Eigen::VectorXd q, v;
+};
+NewmarkCruise newmark_cruise(const Span& sp, const GrooveExcitation& drum, const GrooveExcitation& sheave,
+                             double theta0, double duration, double dt, double zeta, const Eigen::VectorXd& q0,
+                             const Eigen::VectorXd& v0, int n = 16) {
+  const GalerkinBasis basis(n, kLength, kRho);
+  NewmarkIntegrator nm(basis, dt, zeta);
+  const SpanState s{sp.speed_m_per_s, 0.0, sp.tension_n};
+  const double rate = sp.speed_m_per_s / sp.radius_m;
+  auto motion = [&](const GrooveExcitation& g, double t) { return g.at(theta0 + rate * t, rate, 0.0); };
+  nm.start(s, motion(drum, 0), motion(sheave, 0), q0, v0);
+  NewmarkCruise r;
+  const long steps = std::lround(duration / dt);
+  auto out = [&](double t) {
+    r.y.push_back(nm.modal_displacement_at_output_m() +
+                  0.5 * (motion(drum, t).displacement_m + motion(sheave, t).displacement_m));
+  };
+  out(0);
+  for (long k = 1; k <= steps; ++k) {
+    const double t = k * dt;
+    nm.step(s, motion(drum, t), motion(sheave, t));
+    out(t);
+  }
+  r.q = nm.displacement();
+  r.v = nm.velocity();
+  return r;
+}
+
+CruiseSolution closed_cruise(const Span& sp, const GrooveExcitation& drum, const GrooveExcitation& sheave,
+                             double theta0, double duration, double zeta, const Eigen::VectorXd& q0,
+                             const Eigen::VectorXd& v0, int n = 16) {
+  const SpanScales s = span_scales(kLength, kRho, sp.tension_n, sp.speed_m_per_s);
+  std::string error;
+  static thread_local NormalizedModes modes;  // outlives the solution in each test
+  modes = *solve_normalized_modes(n, s.gyroscopic, zeta, &error);
+  CruiseInput in;
+  in.duration_s = duration;
+  in.speed_m_per_s = sp.speed_m_per_s;
+  in.tension_n = sp.tension_n;
+  in.wheel_radius_m = sp.radius_m;
+  in.theta0_rad = theta0;
+  in.drum = &drum;
+  in.sheave = &sheave;
+  in.q0 = q0;
+  in.v0 = v0;
+  return CruiseSolution(modes, modal_coefficients(modes, 0.5), kLength, kRho, in);
+}
+
+double max_abs(const std::vector<double>& y) {
+  double m = 0;
+  for (double v : y) m = std::max(m, std::abs(v));
+  return m;
+}
+
+// A plucked, moving start, three harmonics on both grooves, with and without damping: the
+// closed form follows Newmark (dt = 0.25 ms, whose period error on the modes carrying the
+// response is below 1e-6) at every step to 0.1 % of the peak, ends in the same state, and
+// its peak is the series' maximum to 0.05 %.
+TEST(CruiseResponse, ClosedFormFollowsNewmarkFromAnyState) {
+  const Span sp{116.5e3, 9.47, 2.25};
+  const GrooveExcitation sheave({{2, 4.53e-3, 0.3}, {1, 1.1e-3, 2.0}, {4, 0.4e-3, -1.0}});
+  const GrooveExcitation drum({{2, 0.18e-3, 0.0}, {3, 0.3e-3, 1.2}});
+  Eigen::VectorXd q0(16), v0(16);
+  for (int j = 0; j < 16; ++j) q0(j) = 0.03 / std::pow(j + 1, 3), v0(j) = -0.2 / std::pow(j + 1, 3);
+  for (double zeta : {0.0, 0.02}) {
+    const double duration = 20, dt = 2.5e-4, theta0 = 1.7;
+    const NewmarkCruise ref = newmark_cruise(sp, drum, sheave, theta0, duration, dt, zeta, q0, v0);
+    const CruiseSolution sol = closed_cruise(sp, drum, sheave, theta0, duration, zeta, q0, v0);
+    const double peak = max_abs(ref.y);
+    double worst = 0;
+    for (size_t i = 0; i < ref.y.size(); i += 37) worst = std::max(worst, std::abs(sol.displacement_m(double(i) * dt) - ref.y[i]));
+    EXPECT_LT(worst, 1e-3 * peak) << "zeta " << zeta;
+    Eigen::VectorXd q, v;
+    sol.state(duration, &q, &v);
+    EXPECT_LT((q - ref.q).norm(), 2e-3 * ref.q.norm()) << "zeta " << zeta;
+    EXPECT_NEAR(sol.peak().value_m / peak, 1.0, 5e-4) << "zeta " << zeta;
+  }
+}
+
+// Exactly at resonance (the sheave's 2nd harmonic on the Galerkin f1) and undamped, the
+// response from rest grows like t: the closed form is finite, equals Newmark there, and
+// its peak over 2T is about twice that over T (to 5 %: the forced beat of the other modes
+// rides on the growth).
+TEST(CruiseResponse, ExactResonanceGrowsLinearlyAndMatchesNewmark) {
+  const double tension = 112e3, speed = 9.47;
+  const double f1 = galerkin_natural_frequencies_hz(16, 1, tension, speed, kRho, kLength)[0];
+  const Span sp{tension, speed, 2 * speed / (2 * pi * f1)};  // 2 c / R = omega_1
+  const GrooveExcitation sheave({{2, 4.53e-3, 0.0}});
+  const GrooveExcitation none;
+  const double theta0 = 0.4;
+  const CruiseSolution t1 = closed_cruise(sp, none, sheave, theta0, 30, 0.0, {}, {});
+  const CruiseSolution t2 = closed_cruise(sp, none, sheave, theta0, 60, 0.0, {}, {});
+  const double p1 = t1.peak().value_m, p2 = t2.peak().value_m;
+  ASSERT_TRUE(std::isfinite(p1) && std::isfinite(p2));
+  EXPECT_NEAR(p2 / p1, 2.0, 0.1);
+  const NewmarkCruise ref = newmark_cruise(sp, none, sheave, theta0, 30, 2.5e-4, 0.0, {}, {});
+  EXPECT_NEAR(p1 / max_abs(ref.y), 1.0, 1e-3);
+  // Detuned by 1e-12 or 1e-7 of the frequency, the answer moves continuously.
+  for (double detune : {1e-12, 1e-7}) {
+    const Span near{tension, speed, sp.radius_m * (1 + detune)};
+    EXPECT_NEAR(closed_cruise(near, none, sheave, theta0, 30, 0.0, {}, {}).peak().value_m / p1, 1.0, 1e-5);
+  }
+}
+
+// The peak search finds the maximum of a long beating response between its samples: against
+// y evaluated every millisecond in closed form.
+TEST(CruiseResponse, PeakIsTheMaximumBetweenSamples) {
+  const Span sp{121e3, 9.47, 2.25};
+  const GrooveExcitation sheave({{2, 4.53e-3, 0.0}, {6, 0.5e-3, 0.0}});
+  const GrooveExcitation drum({{2, 0.18e-3, 0.0}});
+  Eigen::VectorXd q0 = Eigen::VectorXd::Zero(16);
+  q0(0) = 0.02;
+  q0(2) = 0.004;
+  const CruiseSolution sol = closed_cruise(sp, drum, sheave, 0.0, 58, 0.0, q0, {});
+  double fine = 0, at = 0;
+  for (int i = 0; i <= 58000; ++i) {
+    const double y = std::abs(sol.displacement_m(i * 1e-3));
+    if (y > fine) fine = y, at = i * 1e-3;
+  }
+  const Peak p = sol.peak();
+  // The 1 ms grid itself is within 1 - cos(2 pi 4.4 Hz 0.5 ms) = 4e-5 of the peak.
+  EXPECT_NEAR(p.value_m / fine, 1.0, 5e-5);
+  EXPECT_GE(p.value_m, fine * (1 - 1e-12));
+  // The peak leaves out modes bounded below 1e-4 of the largest (CruiseSolution::peak).
+  EXPECT_NEAR(std::abs(sol.displacement_m(p.time_s)) / p.value_m, 1.0, 1e-4);
+  EXPECT_NEAR(p.time_s, at, 2e-3);
+}
+
+}  // namespace
+}  // namespace catenary::model
