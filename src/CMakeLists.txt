@@ -1,5 +1,6 @@
 # The numerical core: no I/O, links Eigen and nothing else.
 add_library(catenary_model
+  model/band_samples.cc
   model/cruise_response.cc
   model/excitation.cc
   model/fast_trip.cc

@@ -80,33 +80,44 @@ std::optional<std::pair<double, double>> gyroscopic_range(const HoistParameters&
   return std::pair{lo * 1.001, hi * 1.001};
 }
 
+std::shared_ptr<const ModeTable> shared_mode_table(const FastTripSettings& st, double lo, double hi,
+                                                   std::string* error) {
+  auto t = ModeTable::build(st.mode_count, st.damping_ratio, st.output_position, std::min(lo, 0.0),
+                            std::max(hi, 0.0), error);
+  if (!t) return nullptr;
+  return std::make_shared<const ModeTable>(std::move(*t));
+}
+
 std::optional<TripPlan> TripPlan::make(const HoistParameters& h, const TripProfile& trip, double payload,
                                        const GrooveExcitation& drum, const GrooveExcitation& sheave,
                                        const FastTripSettings& st, double b_lo, double b_hi, std::string* error,
-                                       std::shared_ptr<const ModeTable> table) {
-  auto fail = [&](std::string why) {
+                                       std::shared_ptr<const ModeTable> table, PlanFailure* failure) {
+  auto fail = [&](PlanFailure kind, std::string why) {
     if (error) *error = std::move(why);
+    if (failure) *failure = kind;
     return std::nullopt;
   };
-  if (std::string why = st.validate(); !why.empty()) return fail(why);
+  if (failure) *failure = PlanFailure::kNone;
+  if (std::string why = st.validate(); !why.empty()) return fail(PlanFailure::kInvalidInput, why);
   if (!(trip.distance_m > 0 && trip.cruise_speed_m_per_s > 0 && trip.acceleration_m_per_s2 > 0 &&
         trip.deceleration_m_per_s2 > 0))
-    return fail("the trip needs a positive distance, cruise speed, acceleration and deceleration");
-  if (!(b_lo > 0 && b_hi >= b_lo)) return fail("the imbalance band must be 0 < b_lo <= b_hi");
+    return fail(PlanFailure::kInvalidInput, "the trip needs a positive distance, cruise speed, acceleration and deceleration");
+  if (!(b_lo > 0 && b_hi >= b_lo)) return fail(PlanFailure::kInvalidInput, "the imbalance band must be 0 < b_lo <= b_hi");
+  if (!(h.wheel_radius_m > 0 && h.catenary_length_m > 0 && h.main_rope_density_kg_per_m > 0 && h.main_rope_count > 0))
+    return fail(PlanFailure::kInvalidInput, "the hoist needs a positive wheel radius, span, rope density and rope count");
   std::string why;
   const auto range = gyroscopic_range(h, trip, payload, b_lo, b_hi, &why);
-  if (!range) return fail(why);
+  if (!range) return fail(PlanFailure::kCriticalSpeed, why);
   if (table) {
     if (table->mode_count() != st.mode_count || table->damping_ratio() != st.damping_ratio ||
         table->output_position() != st.output_position)
-      return fail("the shared mode table was built for other settings");
+      return fail(PlanFailure::kNoModes, "the shared mode table was built for other settings");
     if (!table->covers(range->first) || !table->covers(range->second))
-      return fail("the shared mode table does not cover eps in [" + number(range->first) + ", " +
-                  number(range->second) + "]");
+      return fail(PlanFailure::kNoModes, "the shared mode table does not cover eps in [" + number(range->first) + ", " +
+                                             number(range->second) + "]");
   } else {
-    auto built = ModeTable::build(st.mode_count, st.damping_ratio, st.output_position, range->first, range->second, &why);
-    if (!built) return fail(why);
-    table = std::make_shared<const ModeTable>(std::move(*built));
+    table = shared_mode_table(st, range->first, range->second, &why);
+    if (!table) return fail(PlanFailure::kNoModes, why);
   }
 
   TripPlan plan;

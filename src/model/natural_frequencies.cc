@@ -15,6 +15,12 @@ double exact_natural_frequency_hz(int mode, double tension, double speed, double
          (2 * std::numbers::pi);
 }
 
+double tension_for_frequency_n(int n, double f_hz, double c, double rho, double length) {
+  const double h = length * f_hz / n;
+  const double u = h + std::sqrt(h * h + c * c);
+  return rho * u * u;
+}
+
 std::vector<double> exact_natural_frequencies_hz(int count, double tension, double speed,
                                                  double rho, double length) {
   std::vector<double> f;

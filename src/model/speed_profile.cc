@@ -19,6 +19,13 @@ SpeedProfile::SpeedProfile(std::vector<double> t, std::vector<double> c)
   }
 }
 
+double top_speed_m_per_s(const TripProfile& trip) {
+  const double a1 = trip.acceleration_m_per_s2, a2 = trip.deceleration_m_per_s2;
+  const double v = trip.cruise_speed_m_per_s;
+  if (v * v / (2 * a1) + v * v / (2 * a2) > trip.distance_m) return std::sqrt(2 * trip.distance_m * a1 * a2 / (a1 + a2));
+  return v;
+}
+
 SpeedProfile SpeedProfile::trapezoidal(const TripProfile& trip) {
   const double sign = trip.direction == TripDirection::kDescending ? 1.0 : -1.0;
   const double a1 = trip.acceleration_m_per_s2;

@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
+#include <memory>
 
+#include "catenary/model/band_samples.h"
 #include "catenary/model/natural_frequencies.h"
-#include "catenary/model/resonance.h"
 #include "catenary/model/speed_profile.h"
 #include "catenary/model/tension.h"
 
@@ -13,48 +13,79 @@ namespace catenary::service {
 
 namespace {
 
-// Mean tension at cruise (a = 0) halfway along the trip, N.
-double cruise_mean_tension_n(const PredictionRequest& r) {
-  const double s_mid = 0.5 * r.trip.distance_m *
-                       (r.trip.direction == model::TripDirection::kDescending ? 1 : -1);
-  return model::mean_rope_tension_n(r.hoist, r.payload_kg,
-                                    model::hanging_length_m(r.hoist, r.trip, s_mid), 0.0);
+std::vector<int> orders_present(const PredictionRequest& r, const CatenaryPredictionInput& cat) {
+  std::vector<int> orders;
+  for (const auto& h : cat.sheave) orders.push_back(h.order);
+  for (const auto& h : r.drum) orders.push_back(h.order);
+  return orders;
 }
 
-// P such that the exact f_n equals f at speed c: with u = sqrt(P/rho),
-// f = n (u^2 - c^2) / (2 L u)  =>  u = L f / n + sqrt((L f / n)^2 + c^2).
-double tension_for_frequency_n(int n, double f_hz, double c, double rho, double length) {
-  const double h = length * f_hz / n;
-  const double u = h + std::sqrt(h * h + c * c);
-  return rho * u * u;
+model::FastTripSettings fast_settings(const PredictionRequest& r) {
+  model::FastTripSettings fs;
+  fs.mode_count = r.settings.mode_count;
+  fs.damping_ratio = r.settings.damping_ratio;
+  fs.output_position = r.settings.output_position;
+  fs.newmark_time_step_s = r.settings.time_step_s;
+  fs.ramps = r.ramps;
+  return fs;
+}
+
+std::string label(int catenary, double b) { return "catenary " + std::to_string(catenary) + "# at b = " + std::to_string(b); }
+
+// One maximum over a band of one trip.
+struct BandWorst {
+  bool ok = true;
+  std::string message;
+  double amplitude_m = -1, b = 1, time_s = 0;
+  model::TripPhase phase = model::TripPhase::kCruise;
+  int runs = 0;
+};
+
+void offer(BandWorst& w, double amplitude, double b, double t, model::TripPhase phase) {
+  if (amplitude > w.amplitude_m) w.amplitude_m = amplitude, w.b = b, w.time_s = t, w.phase = phase;
+}
+
+// The band by the full Newmark trip: where the fast trip has no modes (a band next to the
+// critical speed, where the gyroscopic number grows without bound).
+BandWorst newmark_band(const PredictionRequest& r, const PredictionTrip& t, const CatenaryPredictionInput& cat,
+                       const std::vector<double>& samples, std::optional<double>* dominant) {
+  BandWorst w;
+  model::CatenaryCase cc;
+  cc.hoist = r.hoist;
+  cc.trip = t.trip;
+  cc.speed = model::SpeedProfile::trapezoidal(t.trip);
+  cc.payload_kg = t.payload_kg;
+  cc.drum = model::GrooveExcitation(r.drum);
+  cc.sheave = model::GrooveExcitation(cat.sheave);
+  model::SimulationSettings st = r.settings;
+  st.record_series = false;
+  for (double b : samples) {
+    cc.imbalance = b;
+    const model::SimulationResult s = model::simulate_trip(cc, st);
+    ++w.runs;
+    if (!s.ok) {
+      w.ok = false;
+      w.message = label(cat.catenary, b) + ": " + s.message;
+      return w;
+    }
+    if (s.max_abs_displacement_m > w.amplitude_m) *dominant = s.dominant_frequency_hz;
+    offer(w, s.max_abs_displacement_m, b, s.time_of_max_s, model::TripPhase::kCruise);
+  }
+  return w;
 }
 
 }  // namespace
 
-std::vector<double> band_samples(const PredictionRequest& r, const CatenaryPredictionInput& cat) {
-  std::vector<double> b;
-  const double lo = std::min(cat.imbalance_min, cat.imbalance_max);
-  const double hi = std::max(cat.imbalance_min, cat.imbalance_max);
-  const int points = std::max(1, r.band_points);
-  for (int i = 0; i < points; ++i)
-    b.push_back(points == 1 ? 0.5 * (lo + hi) : lo + (hi - lo) * i / (points - 1));
-  const double p_a = cruise_mean_tension_n(r);
-  const double c = r.trip.cruise_speed_m_per_s;
-  const double f_rot = model::rotation_frequency_hz(c, r.hoist.wheel_radius_m);
-  std::vector<int> orders;
-  for (const auto& h : cat.sheave) orders.push_back(h.order);
-  for (const auto& h : r.drum) orders.push_back(h.order);
-  for (int m : orders) {
-    for (int n = 1; n <= 2; ++n) {
-      const double p = tension_for_frequency_n(n, m * f_rot, c, r.hoist.main_rope_density_kg_per_m,
-                                               r.hoist.catenary_length_m);
-      const double b_res = p / p_a;
-      if (b_res > lo && b_res < hi) b.push_back(b_res);
-    }
-  }
-  std::sort(b.begin(), b.end());
-  b.erase(std::unique(b.begin(), b.end()), b.end());
-  return b;
+std::vector<PredictionTrip> prediction_trips(const PredictionRequest& r) {
+  if (!r.trips.empty()) return r.trips;
+  return {PredictionTrip{r.trip, r.payload_kg, ""}};
+}
+
+std::vector<double> band_samples(const PredictionRequest& r, const CatenaryPredictionInput& cat, size_t trip_index) {
+  const std::vector<PredictionTrip> trips = prediction_trips(r);
+  const PredictionTrip& t = trips.at(std::min(trip_index, trips.size() - 1));
+  return model::band_samples(r.hoist, t.trip, t.payload_kg, cat.imbalance_min, cat.imbalance_max, r.band_points,
+                             orders_present(r, cat));
 }
 
 PredictionResult predict(const PredictionRequest& r) {
@@ -62,49 +93,81 @@ PredictionResult predict(const PredictionRequest& r) {
   result.sequence = r.sequence;
   result.t_s = r.t_s;
   result.ok = true;
-  model::SimulationSettings st = r.settings;
-  st.record_series = false;
-  const double p_a = cruise_mean_tension_n(r);
+  const std::vector<PredictionTrip> trips = prediction_trips(r);
+  const model::FastTripSettings fs = fast_settings(r);
+
+  // One mode table for every band and trip of the request (the modes depend on the
+  // gyroscopic number only); a band at the critical speed fails on its own below.
+  double eps_lo = 0, eps_hi = 0;
+  for (const PredictionTrip& t : trips)
+    for (const CatenaryPredictionInput& cat : r.catenaries) {
+      const double lo = std::min(cat.imbalance_min, cat.imbalance_max), hi = std::max(cat.imbalance_min, cat.imbalance_max);
+      if (auto range = model::gyroscopic_range(r.hoist, t.trip, t.payload_kg, lo, hi, nullptr)) {
+        eps_lo = std::min(eps_lo, range->first);
+        eps_hi = std::max(eps_hi, range->second);
+      }
+    }
+  std::shared_ptr<const model::ModeTable> table;
+  if (fs.validate().empty()) table = model::shared_mode_table(fs, eps_lo, eps_hi, nullptr);
+
   for (const CatenaryPredictionInput& cat : r.catenaries) {
     CatenaryPrediction out;
     out.catenary = cat.catenary;
-    model::CatenaryCase cc;
-    cc.hoist = r.hoist;
-    cc.trip = r.trip;
-    cc.speed = model::SpeedProfile::trapezoidal(r.trip);
-    cc.payload_kg = r.payload_kg;
-    cc.drum = model::GrooveExcitation(r.drum);
-    cc.sheave = model::GrooveExcitation(cat.sheave);
     out.ok = true;
-    const double rho = r.hoist.main_rope_density_kg_per_m;
-    const double c = r.trip.cruise_speed_m_per_s;
-    for (double b : band_samples(r, cat)) {
-      cc.imbalance = b;
-      // The linear model holds only below the critical speed c^2 < P/rho (f1 > 0).
-      if (!(b * p_a > rho * c * c)) {
+    const model::GrooveExcitation drum(r.drum), sheave(cat.sheave);
+    BandWorst best;
+    for (size_t i = 0; i < trips.size() && out.ok; ++i) {
+      const PredictionTrip& t = trips[i];
+      const std::vector<double> samples = band_samples(r, cat, i);
+      std::string why;
+      model::PlanFailure failure = model::PlanFailure::kNone;
+      const auto plan = model::TripPlan::make(r.hoist, t.trip, t.payload_kg, drum, sheave, fs, samples.front(),
+                                              samples.back(), &why, table, &failure);
+      BandWorst w;
+      std::optional<double> dominant;
+      if (!plan && failure == model::PlanFailure::kNoModes) {
+        w = newmark_band(r, t, cat, samples, &dominant);
+      } else if (!plan) {
+        w.ok = false;
+        w.message = "catenary " + std::to_string(cat.catenary) + "#: " + why;
+      } else {
+        for (double b : samples) {
+          const model::FastTripResult f = plan->run(b);
+          ++w.runs;
+          if (!f.ok) {
+            w.ok = false;
+            w.message = label(cat.catenary, b) + ": " + f.message;
+            break;
+          }
+          offer(w, f.max_abs_displacement_m, b, f.time_of_max_s, f.phase_of_max);
+        }
+      }
+      out.runs += w.runs;
+      if (!w.ok) {
         out.ok = false;
-        out.message = "catenary " + std::to_string(cat.catenary) + "# at b = " + std::to_string(b) +
-                      ": the cruise speed reaches the critical speed sqrt(P/rho)";
+        out.message = w.message;
         break;
       }
-      const model::SimulationResult s = model::simulate_trip(cc, st);
-      ++out.runs;
-      if (!s.ok) {
-        out.ok = false;
-        out.message = "catenary " + std::to_string(cat.catenary) + "# at b = " + std::to_string(b) + ": " + s.message;
-        break;
-      }
-      if (out.runs == 1 || s.max_abs_displacement_m > out.max_amplitude_m) {
-        out.max_amplitude_m = s.max_abs_displacement_m;
-        out.imbalance_at_max = b;
-        out.time_of_max_s = s.time_of_max_s;
-        out.dominant_hz = s.dominant_frequency_hz;
-        out.f1_hz_at_max = model::exact_natural_frequency_hz(
-            1, b * p_a, r.trip.cruise_speed_m_per_s, r.hoist.main_rope_density_kg_per_m,
-            r.hoist.catenary_length_m);
+      if (w.amplitude_m > best.amplitude_m) {
+        best = w;
+        out.trip_index = static_cast<int>(i);
+        // The dominant frequency of the worst trip's cruise: one spectrum, for it alone.
+        out.dominant_hz = plan ? plan->run(w.b, true).dominant_frequency_hz : dominant;
       }
     }
-    if (!out.ok) {
+    if (out.ok) {
+      const PredictionTrip& t = trips[size_t(out.trip_index)];
+      out.max_amplitude_m = best.amplitude_m;
+      out.imbalance_at_max = best.b;
+      out.time_of_max_s = best.time_s;
+      out.phase_of_max = best.phase;
+      out.trip = t.trip;
+      out.payload_kg = t.payload_kg;
+      out.trip_name = t.name;
+      out.f1_hz_at_max = model::exact_natural_frequency_hz(
+          1, best.b * model::cruise_mean_tension_n(r.hoist, t.trip, t.payload_kg), model::top_speed_m_per_s(t.trip),
+          r.hoist.main_rope_density_kg_per_m, r.hoist.catenary_length_m);
+    } else {
       result.ok = false;
       result.message = out.message;
     }

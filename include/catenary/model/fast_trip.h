@@ -64,15 +64,28 @@ std::optional<std::pair<double, double>> gyroscopic_range(const HoistParameters&
                                                           double payload_kg, double b_lo, double b_hi,
                                                           std::string* error);
 
+// Why a plan could not be made.
+enum class PlanFailure {
+  kNone,
+  kInvalidInput,    // settings, trip or band
+  kCriticalSpeed,   // the top speed reaches sqrt(P/rho) for some b of the band
+  kNoModes,         // no mode table for the band's eps (or a shared one that does not fit)
+};
+
+// A mode table for plans with these settings over [eps_lo, eps_hi] (0 included), to share.
+std::shared_ptr<const ModeTable> shared_mode_table(const FastTripSettings& settings, double eps_lo, double eps_hi,
+                                                   std::string* error);
+
 class TripPlan {
  public:
   // table: modes to share with other plans (same N, zeta, output position, covering this
-  // plan's eps range); built here when null. nullopt and *error on invalid settings or
-  // trip, a table that does not fit, or the critical speed within the band.
+  // plan's eps range); built here when null. nullopt, *error and *failure on invalid
+  // settings or trip, the critical speed within the band, or no modes.
   static std::optional<TripPlan> make(const HoistParameters& hoist, const TripProfile& trip, double payload_kg,
                                       const GrooveExcitation& drum, const GrooveExcitation& sheave,
                                       const FastTripSettings& settings, double b_lo, double b_hi,
-                                      std::string* error, std::shared_ptr<const ModeTable> table = nullptr);
+                                      std::string* error, std::shared_ptr<const ModeTable> table = nullptr,
+                                      PlanFailure* failure = nullptr);
 
   // The trip for b in [b_lo, b_hi]; with dominant, also the cruise's dominant frequency
   // (costs a spectrum).

@@ -10,6 +10,11 @@ namespace catenary::model {
 double exact_natural_frequency_hz(int mode, double tension_n, double speed_m_per_s,
                                   double density_kg_per_m, double length_m);
 
+// The tension P at which the exact f_n equals f_hz at speed c: with u = sqrt(P/rho),
+//   f = n (u^2 - c^2) / (2 L u)  =>  u = L f / n + sqrt((L f / n)^2 + c^2),  P = rho u^2.
+double tension_for_frequency_n(int mode, double frequency_hz, double speed_m_per_s,
+                               double density_kg_per_m, double length_m);
+
 // The first `count` exact frequencies f_1..f_count.
 std::vector<double> exact_natural_frequencies_hz(int count, double tension_n,
                                                  double speed_m_per_s, double density_kg_per_m,

@@ -21,6 +21,10 @@ struct TimeInterval {
   double duration_s() const { return end_s - start_s; }
 };
 
+// The highest speed of a trapezoidal trip: its cruise speed, or the top of a triangle when
+// the distance is too short to reach it (|c|, m/s).
+double top_speed_m_per_s(const TripProfile& trip);
+
 // c(t) through knots (t_i, c_i), linear between them, so that dc/dt is constant on each
 // segment and s(t) is integrated exactly. Before the first knot and after the last the speed
 // holds the end value.

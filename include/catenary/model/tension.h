@@ -42,4 +42,12 @@ inline double hanging_length_m(const HoistParameters& h, const TripProfile& trip
   return start + position_m;
 }
 
+// The mean tension P_A at cruise (a = 0) with the conveyance `fraction` of the way along the
+// trip (0.5: halfway, where the prediction and catenary-sim quote f1), N.
+inline double cruise_mean_tension_n(const HoistParameters& h, const TripProfile& trip, double payload_kg,
+                                    double fraction = 0.5) {
+  const double s = fraction * trip.distance_m * (trip.direction == TripDirection::kDescending ? 1 : -1);
+  return mean_rope_tension_n(h, payload_kg, hanging_length_m(h, trip, s), 0.0);
+}
+
 }  // namespace catenary::model

@@ -1,6 +1,8 @@
-// Predicting each catenary's vibration for the present state: the model run over the trip
-// for the live imbalance band, groove harmonics and load. Pure computation (no I/O, no clock):
-// the daemon runs it on a worker thread, replay runs it inline.
+// Predicting each catenary's vibration for the present state: the worst trip over the live
+// imbalance band, groove harmonics and load, for each trip profile actually run. Pure
+// computation (no I/O, no clock): the daemon runs it on a worker thread, replay runs it
+// inline. The physics is the model's (model/fast_trip.h, model/band_samples.h); this only
+// orchestrates.
 #pragma once
 
 #include <cstdint>
@@ -9,6 +11,7 @@
 #include <vector>
 
 #include "catenary/model/excitation.h"
+#include "catenary/model/fast_trip.h"
 #include "catenary/model/hoist.h"
 #include "catenary/model/simulation.h"
 
@@ -20,28 +23,46 @@ struct CatenaryPredictionInput {
   std::vector<model::Harmonic> sheave;     // head sheave k's groove harmonics (SI)
 };
 
+// One trip profile to predict: the profile and its load.
+struct PredictionTrip {
+  model::TripProfile trip;
+  double payload_kg = 0;
+  std::string name;                        // free text, reported back ("" allowed)
+};
+
 struct PredictionRequest {
   std::uint64_t sequence = 0;              // increasing; a result carries its request's
   double t_s = 0;                          // the state's time (clock of the monitor)
   model::HoistParameters hoist;
+  // The trip to predict, or, when `trips` is not empty, the trips actually run (cruise
+  // speeds, load states): each catenary's prediction is its worst over all of them.
   model::TripProfile trip;
   double payload_kg = 0;
+  std::vector<PredictionTrip> trips;
   std::vector<model::Harmonic> drum;       // the drum's groove harmonics (SI)
   std::vector<CatenaryPredictionInput> catenaries;
-  model::SimulationSettings settings;      // N, dt, damping; record_series is ignored
+  model::SimulationSettings settings;      // N, damping, output position (dt: Newmark ramps only)
   int band_points = 7;                     // b values across each band, plus resonant ones
+  model::RampMethod ramps = model::RampMethod::kModal;
 };
 
 struct CatenaryPrediction {
   int catenary = 0;
   bool ok = false;
   std::string message;                     // why not ok
-  double max_amplitude_m = 0;              // max over the band of max |y(L/2, t)|
+  double max_amplitude_m = 0;              // max over the band and the trips of max |y(L/2, t)|
   double imbalance_at_max = 1;             // the b that gave it
-  double time_of_max_s = 0;                // from the trip's start
-  std::optional<double> dominant_hz;       // at that b, over the constant-speed part
-  double f1_hz_at_max = 0;                 // exact f1 at cruise for that b
-  int runs = 0;                            // trips simulated
+  double time_of_max_s = 0;                // from that trip's start
+  std::optional<double> dominant_hz;       // at that b, over that trip's cruise
+  double f1_hz_at_max = 0;                 // exact f1 at that trip's cruise for that b
+  int runs = 0;                            // trips computed (all profiles)
+  // The trip that gave the maximum: its index in the request's trip list (0 when the
+  // request names a single trip), the profile and load, and its name.
+  int trip_index = 0;
+  model::TripProfile trip;
+  double payload_kg = 0;
+  std::string trip_name;
+  model::TripPhase phase_of_max = model::TripPhase::kCruise;
 };
 
 struct PredictionResult {
@@ -52,12 +73,14 @@ struct PredictionResult {
   std::vector<CatenaryPrediction> catenaries;
 };
 
-// The b values simulated for one band: band_points evenly from min to max, and every b in
-// the band at which the exact f1 or f2 at cruise equals an excitation harmonic m f_rot
-// (m = 1..5) present at the sheave or the drum: the undamped response peaks sharply there,
-// so an even grid alone could step over the worst case.
-std::vector<double> band_samples(const PredictionRequest& request,
-                                 const CatenaryPredictionInput& catenary);
+// The trips a request predicts: its list, or the single trip and payload.
+std::vector<PredictionTrip> prediction_trips(const PredictionRequest& request);
+
+// The b values computed for one band and trip (model::band_samples): band_points evenly
+// across it and every b in it at which an exact f_n at cruise meets a harmonic m f_rot of an
+// order present at the sheave or the drum. trip_index into prediction_trips(request).
+std::vector<double> band_samples(const PredictionRequest& request, const CatenaryPredictionInput& catenary,
+                                 size_t trip_index = 0);
 
 PredictionResult predict(const PredictionRequest& request);
 
