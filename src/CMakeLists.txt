@@ -10,8 +10,10 @@ add_library(catenary_model
   model/newmark.cc
   model/ramp_response.cc
   model/resonance.cc
+  model/resonance_curve.cc
   model/simulation.cc
   model/spectrum_peak.cc
+  model/speed_envelope.cc
   model/speed_profile.cc
   model/tension.cc)
 add_library(catenary::model ALIAS catenary_model)

@@ -22,9 +22,11 @@ catenary_test(model_tests
     model/natural_frequencies_test.cc
     model/newmark_test.cc
     model/paper_test.cc
+    model/resonance_curve_test.cc
     model/resonance_test.cc
     model/simulation_test.cc
     model/spectrum_peak_test.cc
+    model/speed_envelope_test.cc
     model/speed_profile_test.cc
     model/tension_test.cc
   LIBS catenary::model nlohmann_json::nlohmann_json)

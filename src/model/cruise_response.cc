@@ -23,20 +23,28 @@ constexpr double kResonantProduct = 1e-3;
 // phi1(x) = (e^x - 1)/x for |x| <= kResonantProduct.
 cd phi1_small(cd x) { return 1.0 + x * (0.5 + x * (1.0 / 6 + x * (1.0 / 24 + x / 120.0))); }
 
+// u / v and |v| without library calls (the hot loops divide and compare many complex
+// numbers; std::complex division and abs go through __divdc3 and hypot).
+inline cd divide(cd u, cd v) {
+  const double inv = 1.0 / std::norm(v);
+  return cd((u.real() * v.real() + u.imag() * v.imag()) * inv, (u.imag() * v.real() - u.real() * v.imag()) * inv);
+}
+inline double magnitude(cd v) { return std::sqrt(std::norm(v)); }
+
 }  // namespace
 
 cd exp_divided_difference(cd a, cd b, double t) {
   const cd x = (a - b) * t;
-  if (std::abs(x) > 1) return (std::exp(a * t) - std::exp(b * t)) / (a - b);
+  if (std::norm(x) > 1) return divide(std::exp(a * t) - std::exp(b * t), a - b);
   // t e^{(a+b)t/2} sinh(x/2)/(x/2): no cancellation for small x.
   const cd w = 0.5 * x;
-  const cd sinhc = std::abs(w) < 1e-4 ? 1.0 + w * w / 6.0 : std::sinh(w) / w;
+  const cd sinhc = std::norm(w) < 1e-8 ? 1.0 + w * w / 6.0 : divide(std::sinh(w), w);
   return t * std::exp(0.5 * (a + b) * t) * sinhc;
 }
 
 CruiseSolution::CruiseSolution(const NormalizedModes& modes, const ModalCoefficients& co,
                                double length, double rho, const CruiseInput& in)
-    : right_(modes.right),
+    : modes_(&modes),
       scales_(span_scales(length, rho, in.tension_n, in.speed_m_per_s)),
       duration_s_(in.duration_s),
       theta0_(in.theta0_rad),
@@ -44,10 +52,14 @@ CruiseSolution::CruiseSolution(const NormalizedModes& modes, const ModalCoeffici
   const int n = modes.mode_count();
   const double m = scales_.modal_mass_kg, w0 = scales_.omega0_rad_per_s, sm = std::sqrt(m);
   const double c = in.speed_m_per_s, xi = in.output_position;
-  lambda_ = w0 * modes.mu;
-  const Eigen::VectorXd q0 = in.q0.size() == n ? in.q0 : Eigen::VectorXd::Zero(n);
-  const Eigen::VectorXd v0 = in.v0.size() == n ? in.v0 : Eigen::VectorXd::Zero(n);
-  alpha0_ = model::modal_state(modes, scales_, q0, v0);
+  lambda_ = w0 * co.mu;
+  if (in.alpha0) {
+    alpha0_ = *in.alpha0;
+  } else {
+    const Eigen::VectorXd q0 = in.q0.size() == n ? in.q0 : Eigen::VectorXd::Zero(n);
+    const Eigen::VectorXd v0 = in.v0.size() == n ? in.v0 : Eigen::VectorXd::Zero(n);
+    alpha0_ = model::modal_state(modes, scales_, q0, v0);
+  }
   output_ = (2.0 / (sm * w0)) * co.output;
 
   // e1 and e2 as Im sum_n e_n e^{i Omega_n t}, one complex amplitude per harmonic order.
@@ -97,7 +109,7 @@ Eigen::VectorXcd CruiseSolution::modal_state(double t) const {
     const Pair& p = pairs_[i];
     const cd ea = i % 2 == 0 ? e_plus[i / per_order] : std::conj(e_plus[i / per_order]);
     const cd d = p.a - lambda_(p.mode);
-    alpha(p.mode) += p.g * (std::abs(d) * t > 1 ? (ea - el(p.mode)) / d : exp_divided_difference(p.a, lambda_(p.mode), t));
+    alpha(p.mode) += p.g * (std::norm(d) * t * t > 1 ? divide(ea - el(p.mode), d) : exp_divided_difference(p.a, lambda_(p.mode), t));
   }
   return alpha;
 }
@@ -110,10 +122,7 @@ double CruiseSolution::displacement_m(double t) const {
 }
 
 void CruiseSolution::state(double t, Eigen::VectorXd* q, Eigen::VectorXd* v) const {
-  NormalizedModes m;
-  m.right = right_;
-  m.mu = lambda_ / scales_.omega0_rad_per_s;
-  physical_state(m, scales_, modal_state(t), q, v);
+  physical_state(*modes_, scales_, modal_state(t), q, v);
 }
 
 CruiseSolution::Terms CruiseSolution::terms(const std::vector<bool>& keep, const std::vector<bool>& resolve,
@@ -133,16 +142,17 @@ CruiseSolution::Terms CruiseSolution::terms(const std::vector<bool>& keep, const
     if (!keep[size_t(p.mode)]) continue;
     const cd lam = lambda_(p.mode), d = p.a - lam;
     const cd o = output_(p.mode);
-    if (std::abs(d) * T < kResonantProduct) {
+    if (std::norm(d) * T * T < kResonantProduct * kResonantProduct) {
       t.rc.push_back(o * p.g);
       t.rs.push_back(lam);
       t.rd.push_back(d);
       continue;
     }
     // g (e^{at} - e^{lam t}) / d: the free part joins the mode, the forced part its order.
-    free[size_t(p.mode)] -= p.g / d;
+    const cd gd = divide(p.g, d);
+    free[size_t(p.mode)] -= gd;
     const size_t order = i / per_order;
-    const cd f = o * p.g / d;
+    const cd f = o * gd;
     // Pairs alternate +i Omega, -i Omega; Re(f e^{-i Om t}) = Re(conj(f) e^{i Om t}).
     forced[order] += i % 2 == 0 ? f : std::conj(f);
   }
@@ -187,8 +197,8 @@ Peak CruiseSolution::peak_of(const Terms& t) const {
   // 16 samples per period of the fastest component (at least 8 samples in all).
   const long count = std::clamp<long>(long(std::ceil(T * f_hi * kSamplesPerPeriod)) + 1, 8, kMaxPeakSamples);
   const double dt = T / double(count - 1);
-  thread_local std::vector<double> y;
-  y.assign(static_cast<size_t>(count), 0.0);
+  thread_local std::vector<double> y, block_max;
+  y.resize(static_cast<size_t>(count));
   // Blocks of 8 samples: y[8b + m] = Re sum_j z_j rho_j^m, z_j = c_j e^{s_j 8 b dt}, eight
   // samples of a term in two vector registers; z_j is recomputed exactly every 64 blocks so
   // that rounding cannot accumulate.
@@ -198,14 +208,17 @@ Peak CruiseSolution::peak_of(const Terms& t) const {
   std::vector<cd> z(terms), step(terms);
   std::vector<Block, Eigen::aligned_allocator<Block>> rr(terms), ri(terms);
   for (size_t j = 0; j < terms; ++j) {
+    const cd one = std::exp(t.s[j] * dt);  // e^{s m dt} by powers: rounding 1e-16 per step
+    cd r = 1.0;
     for (int m = 0; m < kBlock; ++m) {
-      const cd r = std::exp(t.s[j] * (m * dt));
       rr[j](m) = r.real();
       ri[j](m) = r.imag();
+      r *= one;
     }
     step[j] = std::exp(t.s[j] * (kBlock * dt));
   }
   const long blocks = (count + kBlock - 1) / kBlock;
+  block_max.resize(size_t(blocks));
   for (long b = 0; b < blocks; ++b) {
     if (b % 64 == 0)
       for (size_t j = 0; j < terms; ++j) z[j] = t.c[j] * std::exp(t.s[j] * (double(b * kBlock) * dt));
@@ -215,8 +228,14 @@ Peak CruiseSolution::peak_of(const Terms& t) const {
       z[j] *= step[j];
     }
     const long first = b * kBlock;
-    const int valid = int(std::min<long>(kBlock, count - first));
-    for (int m = 0; m < valid; ++m) y[size_t(first + m)] = out(m);
+    if (first + kBlock <= count) {
+      Eigen::Map<Block>(y.data() + first) = out;
+      block_max[size_t(b)] = out.abs().maxCoeff();
+    } else {
+      double bm = 0;
+      for (long m = 0; first + m < count; ++m) y[size_t(first + m)] = out(m), bm = std::max(bm, std::abs(out(m)));
+      block_max[size_t(b)] = bm;
+    }
   }
   for (size_t j = 0; j < t.rc.size(); ++j) {
     cd e = 1.0;
@@ -228,8 +247,15 @@ Peak CruiseSolution::peak_of(const Terms& t) const {
       e *= r;
     }
   }
+  if (!t.rc.empty()) {  // the secular terms were added after the blocks
+    for (long b = 0; b < blocks; ++b) {
+      double bm = 0;
+      for (long i = b * kBlock; i < std::min(count, (b + 1) * kBlock); ++i) bm = std::max(bm, std::abs(y[size_t(i)]));
+      block_max[size_t(b)] = bm;
+    }
+  }
   return refine_peak(y, dt, [&](double time, double* d1, double* d2) { return value(time, d1, d2); }, 0.0,
-                     true, t.unresolved_m);
+                     true, t.unresolved_m, &block_max, kBlock);
 }
 
 Peak CruiseSolution::peak() const {
@@ -237,12 +263,12 @@ Peak CruiseSolution::peak() const {
   // Bound on mode k's whole share of y: |output_k| (|alpha_k(0)| + sum |g| min(T, 2/|a - lambda|)),
   // since |E(a, b, t)| <= min(t, 2/|a - b|) when Re a, Re b <= 0.
   std::vector<double> bound(static_cast<size_t>(n), 0.0);
-  for (int k = 0; k < n; ++k) bound[size_t(k)] = std::abs(alpha0_(k));
+  for (int k = 0; k < n; ++k) bound[size_t(k)] = magnitude(alpha0_(k));
   for (const Pair& p : pairs_) {
-    const double d = std::abs(p.a - lambda_(p.mode));
-    bound[size_t(p.mode)] += std::abs(p.g) * std::min(duration_s_, d > 0 ? 2 / d : duration_s_);
+    const double d = magnitude(p.a - lambda_(p.mode));
+    bound[size_t(p.mode)] += magnitude(p.g) * std::min(duration_s_, d > 0 ? 2 / d : duration_s_);
   }
-  for (int k = 0; k < n; ++k) bound[size_t(k)] *= std::abs(output_(k));
+  for (int k = 0; k < n; ++k) bound[size_t(k)] *= magnitude(output_(k));
   const double largest = *std::max_element(bound.begin(), bound.end());
   // Sampled: the modes above kNegligible of the largest; sampled finely enough for their
   // own frequency: those above kResolved of it (and the forcing). The others' whole share

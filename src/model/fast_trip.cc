@@ -274,42 +274,62 @@ FastTripResult TripPlan::run(double b, bool dominant) const {
       v = res->v;
       continue;
     }
-    for (size_t s = 0; s + 1 < ph.segment_start_s.size(); ++s) {
-      const double t0 = ph.segment_start_s[s], t1 = ph.segment_start_s[s + 1];
-      const double p = b * ph.segment_mean_tension_n[s], c = ph.speed_m_per_s;
+    // One set of modes for the whole cruise (at its middle segment's tension), projected on
+    // exactly at its start and end; each segment of constant P its own exact eigenvalues, and
+    // at the small tension steps between segments the adiabatic rescaling of each mode
+    // (alpha_k *= (p'/p)^(a_share_k/2), p = P - rho c^2): the vectors move by O(dP/P) there,
+    // which this leaves out (1e-3 of the tension at the paper's hoist).
+    const size_t segments = ph.segment_start_s.size() - 1;
+    const double c = ph.speed_m_per_s;
+    std::vector<SpanScales> scales(segments);
+    for (size_t s = 0; s < segments; ++s) {
+      const double p = b * ph.segment_mean_tension_n[s];
       if (!(p > rho * c * c)) {
-        r.message = critical(t0);
+        r.message = critical(ph.segment_start_s[s]);
         return r;
       }
-      const SpanScales sc = span_scales(length, rho, p, c);
-      if (!table.covers(sc.gyroscopic)) {
-        r.message = "eps = " + number(sc.gyroscopic) + " is outside the mode table";
+      scales[s] = span_scales(length, rho, p, c);
+      if (!table.covers(scales[s].gyroscopic)) {
+        r.message = "eps = " + number(scales[s].gyroscopic) + " is outside the mode table";
         return r;
       }
-      const NormalizedModes modes = table.modes(sc.gyroscopic);
-      ModalCoefficients co;
-      table.coefficients(sc.gyroscopic, &co);
+    }
+    const size_t mid = segments / 2;
+    const NormalizedModes modes = table.modes(scales[mid].gyroscopic);
+    ModalCoefficients co;
+    table.coefficients(scales[mid].gyroscopic, &co);
+    const Eigen::VectorXcd a_share = co.a_share;
+    Eigen::VectorXcd alpha = modal_state(modes, scales[0], q.size() ? q : Eigen::VectorXd::Zero(table.mode_count()),
+                                         v.size() ? v : Eigen::VectorXd::Zero(table.mode_count()));
+    for (size_t s = 0; s < segments; ++s) {
+      const double t0 = ph.segment_start_s[s], t1 = ph.segment_start_s[s + 1];
+      if (s > 0) {
+        const double ratio = scales[s].omega0_rad_per_s / scales[s - 1].omega0_rad_per_s;  // sqrt(p'/p)
+        for (int k = 0; k < alpha.size(); ++k) alpha(k) *= std::pow(ratio, a_share(k).real());
+      }
+      if (segments > 1) table.eigenvalues(scales[s].gyroscopic, &co.mu);
       CruiseInput in;
       in.duration_s = t1 - t0;
       in.speed_m_per_s = c;
-      in.tension_n = p;
+      in.tension_n = b * ph.segment_mean_tension_n[s];
       in.wheel_radius_m = h.wheel_radius_m;
       in.theta0_rad = speed_.at(t0).position_m / h.wheel_radius_m;
       in.output_position = settings_.output_position;
       in.drum = &drum_;
       in.sheave = &sheave_;
-      in.q0 = q;
-      in.v0 = v;
+      in.alpha0 = &alpha;
       const CruiseSolution sol(modes, co, length, rho, in);
       Peak pk = sol.peak();
       pk.time_s += t0;
       take(pk, TripPhase::kCruise);
       if (dominant) {
-        for (double t = spectrum.empty() ? 0.0 : kSpectrumStepS - std::fmod(t0 - ph.t0_s, kSpectrumStepS);
-             t <= in.duration_s; t += kSpectrumStepS)
-          spectrum.push_back(sol.displacement_m(t));
+        // y every 10 ms on the cruise's own clock.
+        const double first = std::ceil((t0 - ph.t0_s) / kSpectrumStepS - 1e-9) * kSpectrumStepS + ph.t0_s;
+        for (double t = first; t < t1 || (s + 1 == segments && t <= t1); t += kSpectrumStepS)
+          spectrum.push_back(sol.displacement_m(t - t0));
       }
-      sol.state(in.duration_s, &q, &v);
+      alpha = sol.modal_state(in.duration_s);
+      if (s + 1 == segments) physical_state(modes, scales[s], alpha, &q, &v);
     }
   }
   r.cruise_tension_n = cruise_tension_n(b);

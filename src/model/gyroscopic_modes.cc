@@ -262,6 +262,31 @@ void ModeTable::coefficients(double eps, ModalCoefficients* out) const {
   out->accel = all.col(6);
 }
 
+void ModeTable::coefficients(const std::vector<double>& eps, std::vector<ModalCoefficients>* out) const {
+  const Eigen::Index m = Eigen::Index(eps.size());
+  thread_local Eigen::MatrixXd w, c;
+  w.resize(Eigen::Index(nodes_.size()), m);
+  std::vector<double> wi;
+  for (Eigen::Index j = 0; j < m; ++j) {
+    assert(covers(eps[size_t(j)]));
+    weights(eps[size_t(j)], &wi);
+    w.col(j) = Eigen::Map<const Eigen::VectorXd>(wi.data(), Eigen::Index(wi.size()));
+  }
+  c.noalias() = coeff_ * w;
+  out->resize(eps.size());
+  for (Eigen::Index j = 0; j < m; ++j) {
+    const Eigen::Map<const Eigen::MatrixXcd> all(reinterpret_cast<const cd*>(c.col(j).data()), n_, 7);
+    ModalCoefficients& o = (*out)[size_t(j)];
+    o.mu = all.col(0);
+    o.drum = all.col(1);
+    o.sheave = all.col(2);
+    o.moving = all.col(3);
+    o.output = all.col(4);
+    o.a_share = all.col(5);
+    o.accel = all.col(6);
+  }
+}
+
 void ModeTable::eigenvalues(double eps, Eigen::VectorXcd* mu) const {
   assert(covers(eps));
   std::vector<double> w;

@@ -36,17 +36,32 @@ inline void parabola_vertex(double fm, double f0, double fp, double* offset, dou
 // `slack_m` widens the window of candidates (for components the sampling does not resolve);
 // the kNewtonCandidates best candidates by their parabola get the Newton steps.
 inline constexpr int kNewtonCandidates = 3;
+// block_max (optional): the largest |y| of each block of `block` samples, known from the
+// sampling, so that only blocks that reach the window are searched.
 template <class Exact>
 Peak refine_peak(const std::vector<double>& y, double dt, Exact exact, double t0 = 0,
-                 bool use_exact = true, double slack_m = 0) {
+                 bool use_exact = true, double slack_m = 0, const std::vector<double>* block_max = nullptr,
+                 long block = 0) {
   const long n = static_cast<long>(y.size());
   Peak best;
   if (n == 0) return best;
-  // The largest sample (a vectorised pass), then the local maxima of |y| above the floor.
-  const Eigen::Map<const Eigen::ArrayXd> ya(y.data(), n);
-  Eigen::Index top_at = 0;
-  const double top = ya.abs().maxCoeff(&top_at);
-  const long top_i = long(top_at);
+  // The largest sample, then the local maxima of |y| above the floor.
+  double top = 0;
+  long top_i = 0;
+  if (block_max) {
+    const long blocks = long(block_max->size());
+    long top_b = 0;
+    for (long b = 0; b < blocks; ++b)
+      if ((*block_max)[size_t(b)] > top) top = (*block_max)[size_t(b)], top_b = b;
+    top = -1;
+    for (long i = top_b * block; i < std::min(n, (top_b + 1) * block); ++i)
+      if (std::abs(y[size_t(i)]) > top) top = std::abs(y[size_t(i)]), top_i = i;
+  } else {
+    const Eigen::Map<const Eigen::ArrayXd> ya(y.data(), n);
+    Eigen::Index top_at = 0;
+    top = ya.abs().maxCoeff(&top_at);
+    top_i = long(top_at);
+  }
   best = {top, t0 + double(top_i) * dt};
   const double floor = (1 - kPeakCandidateWindow) * top - 2 * slack_m;
   // Candidates: (parabola value, time), best kNewtonCandidates kept.
@@ -65,6 +80,10 @@ Peak refine_peak(const std::vector<double>& y, double dt, Exact exact, double t0
   };
   if (top_i == 0 || top_i == n - 1) offer(top, best.time_s);  // at an end: no parabola
   for (long i = 1; i + 1 < n; ++i) {
+    if (block_max && (*block_max)[size_t(i / block)] < floor) {
+      i = (i / block + 1) * block - 1;  // the next block
+      continue;
+    }
     const double f0 = std::abs(y[size_t(i)]);
     if (f0 < floor) continue;
     const double fm = std::abs(y[size_t(i - 1)]), fp = std::abs(y[size_t(i + 1)]);

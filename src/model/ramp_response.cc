@@ -73,7 +73,7 @@ namespace {
 
 // phi1(x) = (e^x - 1)/x and phi2(x) = (e^x - 1 - x)/x^2, by series for small |x|.
 void phi12(cd x, cd ex, cd* p1, cd* p2) {
-  if (std::abs(x) < 1e-2) {
+  if (std::norm(x) < 1e-4) {  // |x| < 1e-2
     // Taylor to x^5: error below 1e-16 relative.
     *p1 = 1.0 + x * (0.5 + x * (1.0 / 6 + x * (1.0 / 24 + x * (1.0 / 120 + x / 720.0))));
     *p2 = 0.5 + x * (1.0 / 6 + x * (1.0 / 24 + x * (1.0 / 120 + x * (1.0 / 720 + x / 5040.0))));
@@ -112,13 +112,17 @@ void run_ramp(const RampSteps& st, const ModeTable& table, Eigen::VectorXcd& alp
   A er(n), ei(n), w0r(n), w0i(n), w1r(n), w1i(n), par(n), pai(n), pbr(n), pbi(n), pcr(n), pci(n);
   A dar(n), dai(n), dbr(n), dbi(n), dcr(n), dci(n), o_r(n), o_i(n), dor(n), doi(n), g0r(n), g0i(n);
   A g1r(n), g1i(n), nr(n), ni(n);
-  ModalCoefficients ca, cb;
-  table.coefficients(st.eps[0], &ca);
   Eigen::VectorXcd lam(n), last_x(n), last_e(n);
   const int subs = int(st.edge.size()) - 1;
+  // The coefficients at every sub-interval boundary in one product with the table.
+  std::vector<double> at(st.edge.size());
+  for (size_t s = 0; s < st.edge.size(); ++s) at[s] = st.eps[size_t(st.edge[s])];
+  thread_local std::vector<ModalCoefficients> coeff;
+  table.coefficients(at, &coeff);
   for (int s = 0; s < subs; ++s) {
     const size_t ja = size_t(st.edge[size_t(s)]), jb = size_t(st.edge[size_t(s + 1)]);
-    table.coefficients(st.eps[jb], &cb);
+    const ModalCoefficients& ca = coeff[size_t(s)];
+    const ModalCoefficients& cb = coeff[size_t(s + 1)];
     const double tau = double(jb - ja) * h;
     // lambda_k, trapezoidal average over the sub-interval; p'/2p = ln(p_b/p_a) / (2 tau).
     const double rate = std::log(st.p[jb] / st.p[ja]) / (2 * tau);
@@ -132,7 +136,7 @@ void run_ramp(const RampSteps& st, const ModeTable& table, Eigen::VectorXcd& alp
       const cd x = lam(k) * h;
       cd ex;
       const cd d = x - last_x(k);
-      if (s == 0 || std::abs(d) > 0.05) {
+      if (s == 0 || std::norm(d) > 0.0025) {  // |d| > 0.05
         ex = std::exp(x);
       } else {
         const cd grow = 1.0 + d * (1.0 + d * (0.5 + d * (1.0 / 6 + d * (1.0 / 24 + d / 120.0))));
@@ -165,7 +169,10 @@ void run_ramp(const RampSteps& st, const ModeTable& table, Eigen::VectorXcd& alp
     scalars(ja, &xa, &xb, &xc);
     g0r = par * xa + pbr * xb + pcr * xc;
     g0i = pai * xa + pbi * xb + pci * xc;
-    if (s == 0) y[0] = 2.0 / (st.sm * st.omega0[0]) * (o_r * ar - o_i * ai).sum() + r.boundary_m[0];
+    // kappa = 2/(sqrt(m) omega0), linear in time over the sub-interval (omega0 moves by a few
+    // 1e-3 over a ramp: the chord is within 1e-7 of it).
+    const double kappa_a = 2.0 / (st.sm * st.omega0[ja]), kappa_b = 2.0 / (st.sm * st.omega0[jb]);
+    if (s == 0) y[0] = kappa_a * (o_r * ar - o_i * ai).sum() + r.boundary_m[0];
     const double inv = 1.0 / double(jb - ja);
     for (size_t j = ja; j < jb; ++j) {
       const double f = double(j + 1 - ja) * inv;
@@ -180,10 +187,9 @@ void run_ramp(const RampSteps& st, const ModeTable& table, Eigen::VectorXcd& alp
       ai = ni;
       g0r = g1r;
       g0i = g1i;
-      y[j + 1] = 2.0 / (st.sm * st.omega0[j + 1]) * ((o_r + f * dor) * ar - (o_i + f * doi) * ai).sum() +
+      y[j + 1] = (kappa_a + f * (kappa_b - kappa_a)) * ((o_r + f * dor) * ar - (o_i + f * doi) * ai).sum() +
                  r.boundary_m[j + 1];
     }
-    std::swap(ca, cb);
   }
   for (int k = 0; k < n; ++k) alpha(k) = cd(ar(k), ai(k));
 }
@@ -198,13 +204,23 @@ std::optional<RampResult> integrate_ramp(const RampForcing& r, double b, const M
   const double m = 0.5 * rho * length, sm = std::sqrt(m), h = r.step_s;
   // Scales at every node.
   std::vector<double> omega0(nodes), eps(nodes), p(nodes);
+  // p = P - rho c^2 > 0 at every node (below the critical speed); omega0 = (pi/L) sqrt(p/rho)
+  // and eps = 4c/(L omega0), as span_scales, where the sub-intervals meet (set below).
   for (size_t j = 0; j < nodes; ++j) {
     const double c = r.speed_m_per_s[j];
     p[j] = b * r.mean_tension_n[j] - rho * c * c;
     if (!(p[j] > 0)) return std::nullopt;
-    const SpanScales s = span_scales(length, rho, b * r.mean_tension_n[j], c);
-    omega0[j] = s.omega0_rad_per_s;
-    eps[j] = s.gyroscopic;
+  }
+  const double pi_l = std::numbers::pi / length, four_l = 4 / length;
+
+  // Sub-intervals of whole steps.
+  const int subs = std::max(1, int(std::ceil(double(r.steps) * h / kSubIntervalS - 1e-9)));
+  std::vector<int> edge(size_t(subs) + 1);
+  for (int s = 0; s <= subs; ++s) edge[size_t(s)] = int(std::lround(double(s) * r.steps / subs));
+  for (int e : edge) {
+    const size_t j = size_t(e);
+    omega0[j] = pi_l * std::sqrt(p[j] / rho);
+    eps[j] = four_l * r.speed_m_per_s[j] / omega0[j];
     if (!table.covers(eps[j])) return std::nullopt;
   }
 
@@ -215,11 +231,6 @@ std::optional<RampResult> integrate_ramp(const RampForcing& r, double b, const M
     const NormalizedModes start = table.modes(eps[0]);
     alpha = modal_state(start, span_scales(length, rho, b * r.mean_tension_n[0], r.speed_m_per_s[0]), q0, v0);
   }
-
-  // Sub-intervals of whole steps.
-  const int subs = std::max(1, int(std::ceil(double(r.steps) * h / kSubIntervalS - 1e-9)));
-  std::vector<int> edge(size_t(subs) + 1);
-  for (int s = 0; s <= subs; ++s) edge[size_t(s)] = int(std::lround(double(s) * r.steps / subs));
 
   std::vector<double> y(nodes, 0.0);
   const RampSteps steps{r, eps, omega0, p, edge, rho, length, sm, m, h};

@@ -5,12 +5,24 @@
 //  - ArithmeticFloor: two dense 16x16 matrix-vector products per step, the least any solver
 //    of a changing gyroscopic system needs (the right-hand side's C q' term and one solve by
 //    a precomputed inverse).
+//
+// The fast trip (closed-form cruise, modal ramps) and what it is for, each against a
+// baseline of the same work by the Newmark trip, in the same run:
+//  - FastTrip vs Trip: one trip of the paper's hoist;
+//  - Curve/fast vs Curve/newmark: a resonance curve of 121 b (target: <= 10 ms);
+//  - Envelope/full: the paper hoist's whole speed envelope, 4 ropes, both loads,
+//    0.5..9.47 m/s every 0.1 m/s, 7 band points, the advisory grid (target: <= 1 s);
+//    EnvelopeReduced/fast vs /newmark: the same computation on a reduced grid (4 speeds,
+//    coarser advisory), where the Newmark baseline takes seconds rather than minutes.
 // Run: build/tests/benchmarks/bench_model  (README, "Benchmarks").
 #include <benchmark/benchmark.h>
 
 #include <Eigen/LU>
 
+#include "catenary/model/fast_trip.h"
+#include "catenary/model/resonance_curve.h"
 #include "catenary/model/simulation.h"
+#include "catenary/model/speed_envelope.h"
 
 namespace {
 
@@ -129,6 +141,86 @@ void ArithmeticFloor(benchmark::State& state) {
   set_per_step(state, 1);
 }
 BENCHMARK(ArithmeticFloor)->Arg(16);
+
+// One trip by the fast trip, the plan (phases, ramp forcing, mode table) made once.
+void FastTrip(benchmark::State& state) {
+  const CatenaryCase c = paper_case();
+  std::string error;
+  const auto plan = TripPlan::make(c.hoist, c.trip, 0, c.drum, c.sheave, {}, 0.8, 1.2, &error);
+  if (!plan) {
+    state.SkipWithError(error.c_str());
+    return;
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(plan->run(0.9).max_abs_displacement_m);
+}
+BENCHMARK(FastTrip)->Unit(benchmark::kMicrosecond);
+
+// 121 b from 0.8 to 1.2 for catenary 4#, everything included (plan, mode table).
+void Curve(benchmark::State& state) {
+  CurveRequest r;
+  const CatenaryCase c = paper_case();
+  r.hoist = c.hoist;
+  r.trip = c.trip;
+  r.drum = c.drum;
+  r.sheave = c.sheave;
+  r.imbalances = imbalance_grid(0.8, 1.2, 0.4 / 120);
+  r.evaluation = state.range(0) ? TripEvaluation::kNewmark : TripEvaluation::kFast;
+  for (auto _ : state) {
+    const ResonanceCurve curve = resonance_curve(r);
+    if (!curve.ok) state.SkipWithError(curve.message.c_str());
+    benchmark::DoNotOptimize(curve.points.data());
+  }
+  state.counters["points"] = double(r.imbalances.size());
+}
+BENCHMARK(Curve)->ArgName("newmark")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// The paper's fault case (section 4.1): ropes 2#-4# at b ~ 0.9, Table 2's sheave harmonics.
+EnvelopeRequest paper_envelope() {
+  EnvelopeRequest r;
+  r.hoist = paper_hoist();
+  r.clear_spacing_m = 0.35;
+  r.distance_m = 670;
+  r.acceleration_m_per_s2 = 0.75;
+  r.deceleration_m_per_s2 = 0.75;
+  r.creep_speed_m_per_s = 0.5;
+  r.max_speed_m_per_s = 9.47;
+  r.speed_step_m_per_s = 0.1;
+  r.drum = GrooveExcitation({{2, 0.18e-3, 0.0}});
+  const double sheave_mm[4] = {1.2, 2.0, 3.1, 4.53};
+  const double band[4][2] = {{1.02, 1.10}, {0.88, 0.94}, {0.87, 0.93}, {0.86, 0.92}};
+  for (int k = 0; k < 4; ++k)
+    r.catenaries.push_back({k + 1, band[k][0], band[k][1], GrooveExcitation({{2, sheave_mm[k] * 1e-3, 0.0}})});
+  r.amplitude_warning_m = 0.15;
+  return r;
+}
+
+void run_envelope(benchmark::State& state, const EnvelopeRequest& r) {
+  long trips = 0;
+  for (auto _ : state) {
+    const SpeedEnvelope e = speed_envelope(r);
+    if (!e.ok) state.SkipWithError(e.message.c_str());
+    trips = e.trips;
+    benchmark::DoNotOptimize(e.rows.data());
+  }
+  state.counters["trips"] = double(trips);
+  state.counters["per_trip"] = benchmark::Counter(double(trips), benchmark::Counter::kIsIterationInvariantRate |
+                                                                      benchmark::Counter::kInvert);
+}
+
+void Envelope(benchmark::State& state) { run_envelope(state, paper_envelope()); }
+BENCHMARK(Envelope)->Name("Envelope/full")->Unit(benchmark::kMillisecond);
+
+void EnvelopeReduced(benchmark::State& state) {
+  EnvelopeRequest r = paper_envelope();
+  r.creep_speed_m_per_s = 6.5;
+  r.speed_step_m_per_s = 1.0;  // 6.5, 7.5, 8.5, 9.47
+  r.advisory_b_from = 0.8;
+  r.advisory_b_to = 1.2;
+  r.advisory_b_step = 0.05;
+  r.evaluation = state.range(0) ? TripEvaluation::kNewmark : TripEvaluation::kFast;
+  run_envelope(state, r);
+}
+BENCHMARK(EnvelopeReduced)->ArgName("newmark")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <complex>
+#include <memory>
 #include <numbers>
 
 #include "catenary/model/galerkin.h"
@@ -88,13 +89,18 @@ NewmarkCruise newmark_cruise(const Span& sp, const GrooveExcitation& drum, const
   return r;
 }
 
-CruiseSolution closed_cruise(const Span& sp, const GrooveExcitation& drum, const GrooveExcitation& sheave,
-                             double theta0, double duration, double zeta, const Eigen::VectorXd& q0,
-                             const Eigen::VectorXd& v0, int n = 16) {
+// The closed form with its modes (which must outlive it).
+struct Closed {
+  std::unique_ptr<NormalizedModes> modes;
+  std::unique_ptr<CruiseSolution> solution;
+  const CruiseSolution* operator->() const { return solution.get(); }
+};
+Closed closed_cruise(const Span& sp, const GrooveExcitation& drum, const GrooveExcitation& sheave, double theta0,
+                     double duration, double zeta, const Eigen::VectorXd& q0, const Eigen::VectorXd& v0, int n = 16) {
   const SpanScales s = span_scales(kLength, kRho, sp.tension_n, sp.speed_m_per_s);
   std::string error;
-  static thread_local NormalizedModes modes;  // outlives the solution in each test
-  modes = *solve_normalized_modes(n, s.gyroscopic, zeta, &error);
+  Closed c;
+  c.modes = std::make_unique<NormalizedModes>(*solve_normalized_modes(n, s.gyroscopic, zeta, &error));
   CruiseInput in;
   in.duration_s = duration;
   in.speed_m_per_s = sp.speed_m_per_s;
@@ -105,7 +111,8 @@ CruiseSolution closed_cruise(const Span& sp, const GrooveExcitation& drum, const
   in.sheave = &sheave;
   in.q0 = q0;
   in.v0 = v0;
-  return CruiseSolution(modes, modal_coefficients(modes, 0.5), kLength, kRho, in);
+  c.solution = std::make_unique<CruiseSolution>(*c.modes, modal_coefficients(*c.modes, 0.5), kLength, kRho, in);
+  return c;
 }
 
 double max_abs(const std::vector<double>& y) {
@@ -127,15 +134,15 @@ TEST(CruiseResponse, ClosedFormFollowsNewmarkFromAnyState) {
   for (double zeta : {0.0, 0.02}) {
     const double duration = 20, dt = 2.5e-4, theta0 = 1.7;
     const NewmarkCruise ref = newmark_cruise(sp, drum, sheave, theta0, duration, dt, zeta, q0, v0);
-    const CruiseSolution sol = closed_cruise(sp, drum, sheave, theta0, duration, zeta, q0, v0);
+    const Closed sol = closed_cruise(sp, drum, sheave, theta0, duration, zeta, q0, v0);
     const double peak = max_abs(ref.y);
     double worst = 0;
-    for (size_t i = 0; i < ref.y.size(); i += 37) worst = std::max(worst, std::abs(sol.displacement_m(double(i) * dt) - ref.y[i]));
+    for (size_t i = 0; i < ref.y.size(); i += 37) worst = std::max(worst, std::abs(sol->displacement_m(double(i) * dt) - ref.y[i]));
     EXPECT_LT(worst, 1e-3 * peak) << "zeta " << zeta;
     Eigen::VectorXd q, v;
-    sol.state(duration, &q, &v);
+    sol->state(duration, &q, &v);
     EXPECT_LT((q - ref.q).norm(), 2e-3 * ref.q.norm()) << "zeta " << zeta;
-    EXPECT_NEAR(sol.peak().value_m / peak, 1.0, 5e-4) << "zeta " << zeta;
+    EXPECT_NEAR(sol->peak().value_m / peak, 1.0, 5e-4) << "zeta " << zeta;
   }
 }
 
@@ -150,9 +157,9 @@ TEST(CruiseResponse, ExactResonanceGrowsLinearlyAndMatchesNewmark) {
   const GrooveExcitation sheave({{2, 4.53e-3, 0.0}});
   const GrooveExcitation none;
   const double theta0 = 0.4;
-  const CruiseSolution t1 = closed_cruise(sp, none, sheave, theta0, 30, 0.0, {}, {});
-  const CruiseSolution t2 = closed_cruise(sp, none, sheave, theta0, 60, 0.0, {}, {});
-  const double p1 = t1.peak().value_m, p2 = t2.peak().value_m;
+  const Closed t1 = closed_cruise(sp, none, sheave, theta0, 30, 0.0, {}, {});
+  const Closed t2 = closed_cruise(sp, none, sheave, theta0, 60, 0.0, {}, {});
+  const double p1 = t1->peak().value_m, p2 = t2->peak().value_m;
   ASSERT_TRUE(std::isfinite(p1) && std::isfinite(p2));
   EXPECT_NEAR(p2 / p1, 2.0, 0.1);
   const NewmarkCruise ref = newmark_cruise(sp, none, sheave, theta0, 30, 2.5e-4, 0.0, {}, {});
@@ -160,7 +167,7 @@ TEST(CruiseResponse, ExactResonanceGrowsLinearlyAndMatchesNewmark) {
   // Detuned by 1e-12 or 1e-7 of the frequency, the answer moves continuously.
   for (double detune : {1e-12, 1e-7}) {
     const Span near{tension, speed, sp.radius_m * (1 + detune)};
-    EXPECT_NEAR(closed_cruise(near, none, sheave, theta0, 30, 0.0, {}, {}).peak().value_m / p1, 1.0, 1e-5);
+    EXPECT_NEAR(closed_cruise(near, none, sheave, theta0, 30, 0.0, {}, {})->peak().value_m / p1, 1.0, 1e-5);
   }
 }
 
@@ -173,18 +180,18 @@ TEST(CruiseResponse, PeakIsTheMaximumBetweenSamples) {
   Eigen::VectorXd q0 = Eigen::VectorXd::Zero(16);
   q0(0) = 0.02;
   q0(2) = 0.004;
-  const CruiseSolution sol = closed_cruise(sp, drum, sheave, 0.0, 58, 0.0, q0, {});
+  const Closed sol = closed_cruise(sp, drum, sheave, 0.0, 58, 0.0, q0, {});
   double fine = 0, at = 0;
   for (int i = 0; i <= 58000; ++i) {
-    const double y = std::abs(sol.displacement_m(i * 1e-3));
+    const double y = std::abs(sol->displacement_m(i * 1e-3));
     if (y > fine) fine = y, at = i * 1e-3;
   }
-  const Peak p = sol.peak();
+  const Peak p = sol->peak();
   // The 1 ms grid itself is within 1 - cos(2 pi 4.4 Hz 0.5 ms) = 4e-5 of the peak.
   EXPECT_NEAR(p.value_m / fine, 1.0, 5e-5);
   EXPECT_GE(p.value_m, fine * (1 - 1e-12));
   // The peak leaves out modes bounded below 1e-4 of the largest (CruiseSolution::peak).
-  EXPECT_NEAR(std::abs(sol.displacement_m(p.time_s)) / p.value_m, 1.0, 1e-4);
+  EXPECT_NEAR(std::abs(sol->displacement_m(p.time_s)) / p.value_m, 1.0, 1e-4);
   EXPECT_NEAR(p.time_s, at, 2e-3);
 }
 

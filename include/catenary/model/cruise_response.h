@@ -46,11 +46,15 @@ struct CruiseInput {
   const GrooveExcitation* drum = nullptr;    // e1 at x = 0 (nullptr: none)
   const GrooveExcitation* sheave = nullptr;  // e2 at x = L
   Eigen::VectorXd q0, v0;
+  // Instead of (q0, v0): the modal state alpha(0) in these modes (a chain of segments).
+  const Eigen::VectorXcd* alpha0 = nullptr;
 };
 
 // The cruise's solution: y and the state at any instant of [0, duration] in closed form, and
 // the peak of |y|. The modes must be those of A(eps) at this c and P (eps = 4c/(L omega0)),
-// from solve_normalized_modes or a ModeTable, with their coefficients at output_position.
+// from solve_normalized_modes or a ModeTable, with their coefficients at output_position;
+// the eigenvalues are taken from coefficients.mu (so that a chain of segments of slightly
+// different tension can share one set of vectors). `modes` must outlive the solution.
 class CruiseSolution {
  public:
   CruiseSolution(const NormalizedModes& modes, const ModalCoefficients& coefficients,
@@ -91,7 +95,7 @@ class CruiseSolution {
   Terms terms(const std::vector<bool>& keep, const std::vector<bool>& resolve, double unresolved_m) const;
   Peak peak_of(const Terms& t) const;
 
-  Eigen::MatrixXcd right_;
+  const NormalizedModes* modes_;
   SpanScales scales_;
   double duration_s_, theta0_, rate_;
   Eigen::VectorXcd lambda_, alpha0_, output_;   // lambda_k, alpha_k(0), kappa * output_k

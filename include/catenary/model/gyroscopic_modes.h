@@ -101,6 +101,8 @@ class ModeTable {
   // The modes and their coefficients at eps (within [eps_lo, eps_hi], asserted).
   NormalizedModes modes(double eps) const;
   void coefficients(double eps, ModalCoefficients* out) const;
+  // At several eps in one product with the table (out resized to eps.size()).
+  void coefficients(const std::vector<double>& eps, std::vector<ModalCoefficients>* out) const;
   // Only mu (cheaper).
   void eigenvalues(double eps, Eigen::VectorXcd* mu) const;
 
