@@ -156,7 +156,11 @@ TEST(CatenarySimModes, ExactFrequenciesAreMultiplesOfTheFirstAndGalerkinAgrees) 
   const auto j = r.json();
   ASSERT_EQ(j["f_hz"].size(), 5u);
   ASSERT_EQ(j["f_galerkin_hz"].size(), 5u);
-  ASSERT_EQ(j["harmonics_hz"].size(), 5u);
+  // Every harmonic up to the first at or above f5.
+  const auto& harmonics = j["harmonics_hz"];
+  ASSERT_GE(harmonics.size(), 2u);
+  EXPECT_GE(harmonics.back().get<double>(), j["f_hz"][4].get<double>());
+  EXPECT_LT(harmonics[harmonics.size() - 2].get<double>(), j["f_hz"][4].get<double>());
   const double f1 = j["f_hz"][0];
   for (int n = 1; n <= 5; ++n) {
     EXPECT_NEAR(j["f_hz"][n - 1].get<double>(), n * f1, 1e-12 * n * f1) << "mode " << n;
@@ -169,6 +173,23 @@ TEST(CatenarySimModes, ExactFrequenciesAreMultiplesOfTheFirstAndGalerkinAgrees) 
   ASSERT_EQ(j["nearest"].size(), 5u);
   EXPECT_EQ(j["nearest"][0]["harmonic"], 2);  // f1 sits next to the 2nd harmonic
   EXPECT_EQ(j["closest"]["mode"], 1);
+}
+
+// At b = 0.86, mode 3 (4.056 Hz) sits 0.9 % above the 6th harmonic (4.019 Hz): that is its
+// nearest, not the 5th at 21 % (the harmonics used to stop at 5).
+TEST(CatenarySimModes, EveryModeIsPairedWithItsNearestHarmonicOfAnyOrder) {
+  const SimRun r = run_sim({"modes", "--hoist", kHoist, "--b", "0.86", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = r.json();
+  const double rot = j["rotation_hz"];
+  for (int n = 1; n <= 5; ++n) {
+    const auto& p = j["nearest"][n - 1];
+    const double f = j["f_hz"][n - 1];
+    EXPECT_EQ(p["harmonic"].get<int>(), int(std::lround(f / rot))) << "mode " << n;
+    EXPECT_LE(std::abs(p["relative_margin"].get<double>()), 0.5 * rot / p["harmonic_hz"].get<double>() + 1e-12);
+  }
+  EXPECT_EQ(j["nearest"][2]["harmonic"], 6);
+  EXPECT_NEAR(j["nearest"][2]["relative_margin"].get<double>(), 0.009, 0.002);
 }
 
 TEST(CatenarySimModes, HumanOutputIsATableWithUnits) {
@@ -282,10 +303,11 @@ TEST(CatenarySimUsage, NonPositiveBExits2) {
   expect_usage_error({"modes", "--hoist", kHoist, "--b", "0"}, {"--b"});
   expect_usage_error({"trip", "--hoist", kHoist, "--b", "-0.5"}, {"--b"});
   expect_usage_error({"modes", "--hoist", kHoist, "--b", "inf"}, {"--b"});
+  expect_usage_error({"modes", "--hoist", kHoist, "--b", "nan"}, {"--b", "finite"});
 }
 
 TEST(CatenarySimUsage, HelpExits0) {
-  for (const char* sub : {"modes", "trip", "sweep"}) {
+  for (const char* sub : {"modes", "trip", "sweep", "curve", "envelope"}) {
     const SimRun r = run_sim({sub, "--help"});
     EXPECT_EQ(r.exit_code, 0) << sub;
     EXPECT_NE(r.out.find("--hoist"), std::string::npos) << r.out;
@@ -295,7 +317,9 @@ TEST(CatenarySimUsage, HelpExits0) {
 TEST(CatenarySimUsage, BadSettingsExit2BeforeAnyRun) {
   expect_usage_error({"trip", "--hoist", kHoist, "--b", "0.9", "--dt", "0"}, {"--dt"});
   expect_usage_error({"trip", "--hoist", kHoist, "--b", "0.9", "--dt", "1e-7"}, {"--dt", "limit"});
-  expect_usage_error({"trip", "--hoist", kHoist, "--b", "0.9", "--damping", "1"}, {"--damping"});
+  expect_usage_error({"trip", "--hoist", kHoist, "--b", "0.9", "--damping", "1"}, {"--damping", "[0, 1)", "'1'"});
+  expect_usage_error({"trip", "--hoist", kHoist, "--b", "0.9", "--damping", "nan"}, {"--damping", "'nan'"});
+  expect_usage_error({"trip", "--hoist", kHoist, "--b", "0.9", "--dt", "-1"}, {"--dt", "> 0", "'-1'"});
   expect_usage_error({"trip", "--hoist", kHoist, "--b", "0.9", "--position", "1.5"}, {"--position"});
   expect_usage_error({"trip", "--hoist", kHoist, "--b", "0.9", "--load", "half"}, {"--load"});
   expect_usage_error({"trip", "--hoist", kHoist, "--b", "0.9", "--csv", "/nonexistent-dir/x.csv"},
@@ -402,6 +426,150 @@ TEST(CatenarySimSweep, BadRangeOrPlotNameExits2BeforeAnyRun) {
   expect_usage_error({"sweep", "--hoist", kHoist, "--b-from", "0.9", "--b-to", "1.0", "--b-step", "0.05"},
                      {"--csv"});
   EXPECT_FALSE(fs::exists(dir / "x.csv"));
+}
+
+// ---- curve ---------------------------------------------------------------------------------
+
+const std::string kSecondHoist = std::string(CATENARY_SOURCE_DIR) + "/tests/data/hoists/invented-six-rope.json";
+
+std::vector<std::string> catenary4_curve(const std::string& from, const std::string& to, const std::string& step) {
+  std::vector<std::string> trip = catenary4_trip(0.9);
+  trip.erase(trip.begin() + 2, trip.begin() + 4);  // the curve sets b
+  return Args{"curve", "--b-from", from, "--b-to", to, "--b-step", step} + trip;
+}
+
+// --json: one object per b with exactly b, max_amp_mm and f1_hz; the CSV the same numbers;
+// f1 rising with b; a PNG when asked.
+TEST(CatenarySimCurve, JsonPointsHaveExactlyTheirThreeKeysAndTheCsvAgrees) {
+  const fs::path dir = scratch_dir();
+  const SimRun r = run_sim(catenary4_curve("0.8", "1.2", "0.01") +
+                           Args{"--json", "--csv", (dir / "c.csv").string(), "--plot", (dir / "c.png").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = r.json();
+  ASSERT_EQ(j["points"].size(), 41u);
+  std::string header;
+  const auto rows = read_csv(dir / "c.csv", &header);
+  EXPECT_EQ(header, "b,max_amp_mm,f1_hz");
+  ASSERT_EQ(rows.size(), 41u);
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const auto& p = j["points"][i];
+    ASSERT_EQ(p.size(), 3u) << p.dump();
+    for (const char* key : {"b", "max_amp_mm", "f1_hz"}) EXPECT_TRUE(p.contains(key)) << key;
+    EXPECT_NEAR(std::stod(rows[i][1]) / p["max_amp_mm"].get<double>(), 1.0, kCsvRelativeTolerance);
+    if (i) {
+      EXPECT_GT(p["f1_hz"].get<double>(), j["points"][i - 1]["f1_hz"].get<double>());
+    }
+  }
+  EXPECT_EQ(read_file(dir / "c.png").substr(1, 3), "PNG");
+}
+
+// The curve's fast trip against the sweep's Newmark trip at the same b: within the fast
+// trip's 2 % (tests/model/fast_trip_test.cc); with --method newmark, the very same numbers.
+TEST(CatenarySimCurve, AgreesWithTheNewmarkSweep) {
+  const fs::path dir = scratch_dir();
+  const SimRun sweep = run_sim(paper_sweep(dir / "s.csv") + Args{"--json"});
+  ASSERT_EQ(sweep.exit_code, 0) << sweep.err;
+  const SimRun fast = run_sim(catenary4_curve("0.86", "1.0", "0.035") + Args{"--json"});
+  const SimRun newmark = run_sim(catenary4_curve("0.86", "1.0", "0.035") + Args{"--json", "--method", "newmark"});
+  ASSERT_EQ(fast.exit_code, 0) << fast.err;
+  ASSERT_EQ(newmark.exit_code, 0) << newmark.err;
+  const auto s = sweep.json()["points"], f = fast.json()["points"], n = newmark.json()["points"];
+  ASSERT_EQ(f.size(), s.size());
+  for (size_t i = 0; i < s.size(); ++i) {
+    EXPECT_NEAR(f[i]["max_amp_mm"].get<double>() / s[i]["max_amp_mm"].get<double>(), 1.0, 0.02);
+    EXPECT_NEAR(n[i]["max_amp_mm"].get<double>() / s[i]["max_amp_mm"].get<double>(), 1.0, 1e-12);
+    EXPECT_NEAR(f[i]["f1_hz"].get<double>(), s[i]["f1_hz"].get<double>(), 1e-9);
+  }
+}
+
+// The invented hoist resonates on its 1st harmonic: the curve's largest point has f1 = f_rot.
+TEST(CatenarySimCurve, SecondHoistPeaksWhereF1MeetsTheFirstHarmonic) {
+  const SimRun r = run_sim({"curve", "--hoist", kSecondHoist, "--b-from", "0.95", "--b-to", "1.2", "--b-step", "0.005",
+                            "--sheave-harmonic", "1:2.0", "--sheave-harmonic", "3:0.8", "--drum-harmonic", "1:0.3", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = r.json();
+  double top = 0, f1 = 0;
+  for (const auto& p : j["points"])
+    if (p["max_amp_mm"].get<double>() > top) top = p["max_amp_mm"], f1 = p["f1_hz"];
+  EXPECT_NEAR(f1 / j["rotation_hz"].get<double>(), 1.0, 0.01);
+}
+
+TEST(CatenarySimCurve, BadArgumentsExit2NamingThem) {
+  expect_usage_error(catenary4_curve("1.0", "0.9", "0.01"), {"--b-to"});
+  expect_usage_error(catenary4_curve("0.9", "1.0", "0"), {"--b-step"});
+  expect_usage_error(catenary4_curve("0.9", "1.0", "0.01") + Args{"--speed", "-3"}, {"--speed"});
+  expect_usage_error(catenary4_curve("0.9", "1.0", "0.01") + Args{"--method", "euler"}, {"--method"});
+  expect_usage_error(catenary4_curve("0.9", "1.0", "0.01") + Args{"--sheave-harmonic", "2@2:1"}, {"--sheave-harmonic", "envelope"});
+}
+
+// ---- envelope ------------------------------------------------------------------------------
+
+std::vector<std::string> paper_envelope() {
+  const auto& t2 = paper()["table2_measured_groove_deflection"];
+  Args a{"envelope", "--hoist", kHoist, "--creep-speed", "7", "--speed-step", "0.5", "--band-points", "3",
+         "--advisory-b-from", "0.8", "--advisory-b-to", "1.2", "--advisory-b-step", "0.05"};
+  for (int k = 0; k < 4; ++k) {
+    std::ostringstream s;
+    s << (k + 1) << "@2:" << t2["head_sheave"]["second_harmonic_amp_mm"][size_t(k)].get<double>();
+    a.push_back("--sheave-harmonic");
+    a.push_back(s.str());
+  }
+  return a + Args{"--drum-harmonic", "2:0.18", "--band", "2:0.88:0.94", "--band", "3:0.87:0.93", "--band", "4:0.86:0.92"};
+}
+
+// Rows for every speed (the maximum included) and both loads, pairs as shares of the clear
+// spacing, the safe speeds exactly those within limits for both loads.
+TEST(CatenarySimEnvelope, RowsPairsAndSafeSpeedsAreConsistent) {
+  const fs::path dir = scratch_dir();
+  const SimRun r = run_sim(paper_envelope() + Args{"--json", "--plot", (dir / "e.png").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = r.json();
+  const auto& rows = j["rows"];
+  ASSERT_EQ(rows.size(), 12u);  // 7, 7.5, ..., 9.47: 6 speeds x 2 loads
+  EXPECT_DOUBLE_EQ(rows.back()["speed_m_per_s"].get<double>(), 9.47);
+  const double spacing = j["clear_spacing_mm"];
+  for (const auto& row : rows) {
+    ASSERT_EQ(row["max_amp_mm"].size(), 4u);
+    ASSERT_EQ(row["pair_pct"].size(), 3u);
+    bool within = true;
+    for (size_t k = 0; k < 3; ++k) {
+      const double sum = row["max_amp_mm"][k].get<double>() + row["max_amp_mm"][k + 1].get<double>();
+      EXPECT_NEAR(row["pair_pct"][k].get<double>(), 100 * sum / spacing, 1e-9);
+      within &= row["pair_pct"][k].get<double>() < 60;
+    }
+    for (const auto& a : row["max_amp_mm"]) within &= a.get<double>() < 40;
+    EXPECT_EQ(row["within_limits"].get<bool>(), within);
+  }
+  for (size_t i = 0; i < rows.size(); i += 2) {
+    const double c = rows[i]["speed_m_per_s"];
+    bool listed = false;
+    for (const auto& s : j["safe_speeds_m_per_s"]) listed |= c >= s[0].get<double>() - 1e-12 && c <= s[1].get<double>() + 1e-12;
+    EXPECT_EQ(listed, rows[i]["within_limits"].get<bool>() && rows[i + 1]["within_limits"].get<bool>()) << c;
+  }
+  EXPECT_EQ(j["safe_b"].size(), 4u);
+  EXPECT_EQ(read_file(dir / "e.png").substr(1, 3), "PNG");
+}
+
+// Six ropes from the invented hoist's file: six amplitudes and five pairs a row.
+TEST(CatenarySimEnvelope, SecondHoistHasSixRopesAndFivePairs) {
+  const SimRun r = run_sim({"envelope", "--hoist", kSecondHoist, "--creep-speed", "11", "--speed-step", "1",
+                            "--sheave-harmonic", "1:2.0", "--drum-harmonic", "1:0.3", "--band", "6:1.02:1.1",
+                            "--band-points", "3", "--advisory-b-step", "0.1", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = r.json();
+  for (const auto& row : j["rows"]) {
+    EXPECT_EQ(row["max_amp_mm"].size(), 6u);
+    EXPECT_EQ(row["pair_pct"].size(), 5u);
+  }
+}
+
+TEST(CatenarySimEnvelope, BadBandsAndSpeedsExit2NamingThem) {
+  expect_usage_error({"envelope", "--hoist", kHoist, "--band", "5:0.9:1.0"}, {"--band", "1..4"});
+  expect_usage_error({"envelope", "--hoist", kHoist, "--band", "2:1.0:0.9"}, {"--band", "B_MAX"});
+  expect_usage_error({"envelope", "--hoist", kHoist, "--band", "2:x:0.9"}, {"--band", "'x'"});
+  expect_usage_error({"envelope", "--hoist", kHoist, "--max-speed", "0.3"}, {"--max-speed", "--creep-speed"});
+  expect_usage_error({"envelope", "--hoist", kHoist, "--collision-warning", "0"}, {"--collision-warning"});
+  expect_usage_error({"envelope", "--hoist", kHoist, "--sheave-harmonic", "9@2:1"}, {"--sheave-harmonic", "4 ropes"});
 }
 
 }  // namespace

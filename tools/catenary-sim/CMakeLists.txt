@@ -5,6 +5,8 @@
 find_package(Boost REQUIRED COMPONENTS iostreams filesystem)
 
 add_executable(catenary-sim
+  curve.cc
+  envelope.cc
   main.cc
   modes.cc
   options.cc

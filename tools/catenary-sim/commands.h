@@ -16,5 +16,7 @@ struct Command {
 Command add_modes_command(CLI::App& parent);
 Command add_trip_command(CLI::App& parent);
 Command add_sweep_command(CLI::App& parent);
+Command add_curve_command(CLI::App& parent);
+Command add_envelope_command(CLI::App& parent);
 
 }  // namespace catenary::sim

@@ -12,7 +12,8 @@ int main(int argc, char** argv) {
   using namespace catenary::sim;
   CLI::App app{"catenary-sim: the catenary model of a multi-rope friction hoist for design studies"};
   app.require_subcommand(1);
-  const Command commands[] = {add_modes_command(app), add_trip_command(app), add_sweep_command(app)};
+  const Command commands[] = {add_modes_command(app), add_trip_command(app), add_sweep_command(app),
+                              add_curve_command(app), add_envelope_command(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

@@ -16,8 +16,7 @@ namespace catenary::sim {
 
 namespace {
 
-constexpr int kModeCount = 5;      // f_1..f_5
-constexpr int kMaxHarmonic = 5;    // m = 1..5
+constexpr int kModeCount = 5;      // f_1..f_5; the harmonics m f_rot up to the first above f_5
 
 struct ModesOptions {
   std::string hoist_file;
@@ -52,9 +51,11 @@ int run_modes(const ModesOptions& o) {
   const std::vector<double> galerkin = model::galerkin_natural_frequencies_hz(
       o.galerkin_modes, std::min(kModeCount, o.galerkin_modes), cp.tension_n, speed,
       h.main_rope_density_kg_per_m, h.catenary_length_m);
-  const model::ResonanceMap map = model::resonance_map(cp.f_hz, cp.rotation_hz, kMaxHarmonic);
+  // Every harmonic up to the highest mode shown, so that each mode's nearest is among them.
+  const int max_harmonic = harmonics_up_to(cp.f_hz.back(), cp.rotation_hz);
+  const model::ResonanceMap map = model::resonance_map(cp.f_hz, cp.rotation_hz, max_harmonic);
   std::vector<double> harmonics;
-  for (int m = 1; m <= kMaxHarmonic; ++m) harmonics.push_back(m * cp.rotation_hz);
+  for (int m = 1; m <= max_harmonic; ++m) harmonics.push_back(m * cp.rotation_hz);
   const std::string speed_source = o.speed_given ? "--speed" : "standard trip cruise";
 
   if (o.json) {
@@ -97,7 +98,7 @@ int run_modes(const ModesOptions& o) {
             << " m)\n\n";
 
   Table harm({"m", "m f_rot (Hz)"});
-  for (int m = 1; m <= kMaxHarmonic; ++m) harm.add({std::to_string(m), fixed(harmonics[size_t(m - 1)], 4)});
+  for (int m = 1; m <= max_harmonic; ++m) harm.add({std::to_string(m), fixed(harmonics[size_t(m - 1)], 4)});
   std::cout << "Excitation harmonics\n";
   harm.print(std::cout);
   std::cout << '\n';
@@ -130,8 +131,8 @@ int run_modes(const ModesOptions& o) {
 Command add_modes_command(CLI::App& parent) {
   auto o = std::make_shared<ModesOptions>();
   CLI::App* app = parent.add_subcommand(
-      "modes", "Natural frequencies f1..f5 of one catenary at cruise, the excitation harmonics and the "
-               "nearest pairs with their margins");
+      "modes", "Natural frequencies f1..f5 of one catenary at cruise, every excitation harmonic up to f5 and "
+               "the nearest pairs with their margins");
   app->add_option("--hoist", o->hoist_file, "Hoist description file (config/hoists/*.json)")
       ->required()->type_name("FILE");
   app->add_option("--b", o->b, "Tension imbalance coefficient b of the rope: P = b P_A")

@@ -45,21 +45,36 @@ std::vector<std::string> split(const std::string& s, char sep) {
   return parts;
 }
 
-CLI::Validator number_validator(bool allow_zero) {
-  const std::string what = allow_zero ? "a finite number >= 0" : "a finite number > 0";
+// A CLI11 check (PositiveNumber, NonNegativeNumber, Range) with a message that says what is
+// allowed and what was found; CLI11 lets "nan" through its ranges, so the value must also be
+// a finite number.
+CLI::Validator checked(const CLI::Validator& cli11, const std::string& what, const std::string& name,
+                       std::optional<double> below = std::nullopt) {
   return CLI::Validator(
-      [allow_zero, what](std::string& value) -> std::string {
+      [cli11, what, below](std::string& value) -> std::string {
+        std::string copy = value;
         const auto v = to_double(value);
-        if (!v || *v < 0 || (!allow_zero && *v == 0)) return "expected " + what + ", found '" + value + "'";
+        if (!cli11(copy).empty() || !v || (below && !(*v < *below))) return "expected " + what + ", found '" + value + "'";
         return {};
       },
-      allow_zero ? "NUMBER>=0" : "NUMBER>0");
+      name);
 }
 
 }  // namespace
 
-CLI::Validator finite_positive() { return number_validator(false); }
-CLI::Validator finite_non_negative() { return number_validator(true); }
+CLI::Validator finite_positive() { return checked(CLI::PositiveNumber, "a finite number > 0", "NUMBER>0"); }
+CLI::Validator finite_non_negative() { return checked(CLI::NonNegativeNumber, "a finite number >= 0", "NUMBER>=0"); }
+CLI::Validator number_in(double lo, double hi, const std::string& what, const std::string& name) {
+  return checked(CLI::Range(lo, hi), what, name);
+}
+CLI::Validator number_from_below(double lo, double hi, const std::string& what, const std::string& name) {
+  return checked(CLI::Range(lo, hi), what, name, hi);
+}
+
+int harmonics_up_to(double f_top_hz, double rotation_hz) {
+  if (!(rotation_hz > 0) || !(f_top_hz > 0)) return 0;
+  return int(std::min(1000.0, std::floor(f_top_hz / rotation_hz) + 1));
+}
 
 config::HoistDescription load_hoist(const std::string& file) {
   std::string error;
@@ -158,6 +173,14 @@ CruisePoint cruise_point(const config::HoistDescription& hoist, double payload_k
   return p;
 }
 
+void add_model_options(CLI::App& app, int& modes, double& damping, double& position) {
+  app.add_option("--modes", modes, "Galerkin mode count N")->capture_default_str()->check(CLI::Range(1, 256));
+  app.add_option("--damping", damping, "Modal damping ratio zeta, [0, 1); 0 as in the paper")->capture_default_str()
+      ->check(number_from_below(0.0, 1.0, "a damping ratio in [0, 1)", "ZETA"));
+  app.add_option("--position", position, "Where y is reported, as x/L in [0, 1] (0.5: midspan)")->capture_default_str()
+      ->check(number_in(0.0, 1.0, "x/L in [0, 1]", "X_OVER_L"));
+}
+
 void add_trip_options(CLI::App& app, TripOptions& o) {
   app.add_option("--hoist", o.hoist_file, "Hoist description file (config/hoists/*.json)")
       ->required()->type_name("FILE");
@@ -173,24 +196,85 @@ void add_trip_options(CLI::App& app, TripOptions& o) {
   app.add_option("--speed-csv", o.speed_csv,
                  "Rope speed series 't_s,speed_m_per_s' instead of the standard trapezoidal trip")
       ->type_name("FILE");
-  app.add_option("--modes", o.modes, "Galerkin mode count N")->capture_default_str()->check(CLI::Range(1, 256));
   app.add_option("--dt", o.dt_s, "Newmark time step, s")->capture_default_str()->check(finite_positive())->type_name("S");
-  app.add_option("--damping", o.damping, "Modal damping ratio zeta, [0, 1); 0 as in the paper")->capture_default_str()
-      ->check(CLI::Validator(
-          [](std::string& v) -> std::string {
-            const auto d = to_double(v);
-            if (!d || *d < 0 || *d >= 1) return "expected a damping ratio in [0, 1), found '" + v + "'";
-            return {};
-          },
-          "ZETA"));
-  app.add_option("--position", o.position, "Where y is reported, as x/L in [0, 1] (0.5: midspan)")->capture_default_str()
-      ->check(CLI::Validator(
-          [](std::string& v) -> std::string {
-            const auto d = to_double(v);
-            if (!d || *d < 0 || *d > 1) return "expected x/L in [0, 1], found '" + v + "'";
-            return {};
-          },
-          "X_OVER_L"));
+  add_model_options(app, o.modes, o.damping, o.position);
+}
+
+void add_study_options(CLI::App& app, StudyOptions& o, bool with_speed_and_load) {
+  app.add_option("--hoist", o.hoist_file, "Hoist description file (config/hoists/*.json)")->required()->type_name("FILE");
+  app.add_option("--sheave-harmonic", o.sheave_harmonics,
+                 with_speed_and_load
+                     ? "Head-sheave groove deflection harmonic e2: order N (1..20) of the rotation, amplitude in mm, "
+                       "phase in degrees (default 0); repeat for more"
+                     : "Head-sheave groove deflection harmonic e2 of every rope, or with K@ of rope K only; "
+                       "repeat for more")
+      ->type_name(with_speed_and_load ? "N:AMP_MM[:PHASE_DEG]" : "[K@]N:AMP_MM[:PHASE_DEG]");
+  app.add_option("--drum-harmonic", o.drum_harmonics, "Drum groove deflection harmonic e1, as --sheave-harmonic")
+      ->type_name("N:AMP_MM[:PHASE_DEG]");
+  if (with_speed_and_load) {
+    app.add_option("--speed", o.speed_m_per_s, "Cruise speed, m/s (default: the standard trip's)")
+        ->check(finite_positive())->type_name("M_PER_S");
+    app.add_option("--load", o.load, "Conveyance load (default: the hoist file's standard load)")
+        ->check(CLI::IsMember({"empty", "full"}));
+  }
+  add_model_options(app, o.modes, o.damping, o.position);
+  app.add_option("--method", o.method, "fast (closed-form cruise, modal ramps) or newmark (the reference, ~9 ms a trip)")
+      ->capture_default_str()->check(CLI::IsMember({"fast", "newmark"}));
+}
+
+StudySetup prepare_study(const StudyOptions& o, bool rope_prefix) {
+  StudySetup s;
+  for (const std::string& spec : o.sheave_harmonics) {
+    const auto at = spec.find('@');
+    if (at == std::string::npos) {
+      s.sheave.push_back(parse_harmonic("--sheave-harmonic", spec));
+      continue;
+    }
+    if (!rope_prefix)
+      throw InputError("--sheave-harmonic '" + spec + "': K@ (one rope's sheave) is for the envelope only");
+    int rope = 0;
+    const std::string k = spec.substr(0, at);
+    const auto [end, ec] = std::from_chars(k.data(), k.data() + k.size(), rope);
+    if (k.empty() || ec != std::errc() || end != k.data() + k.size() || rope < 1)
+      throw InputError("--sheave-harmonic '" + spec + "': the rope K in K@N:AMP_MM must be an integer >= 1, found '" +
+                       k + "'");
+    s.sheave_of_rope.push_back({rope, parse_harmonic("--sheave-harmonic", spec.substr(at + 1))});
+  }
+  s.drum = model::GrooveExcitation(parse_harmonics("--drum-harmonic", o.drum_harmonics));
+  s.hoist = load_hoist(o.hoist_file);
+  for (const auto& [rope, h] : s.sheave_of_rope)
+    if (rope > s.hoist.rope_count())
+      throw InputError("--sheave-harmonic " + std::to_string(rope) + "@...: the hoist has " +
+                       std::to_string(s.hoist.rope_count()) + " ropes");
+  s.load = parse_load(o.load, s.hoist.standard_load);
+  s.trip = s.hoist.standard_trip;
+  s.speed_source = "standard trip cruise";
+  if (o.speed_m_per_s > 0) {
+    s.trip.cruise_speed_m_per_s = o.speed_m_per_s;
+    s.speed_source = "--speed";
+  }
+  s.settings.mode_count = o.modes;
+  s.settings.damping_ratio = o.damping;
+  s.settings.output_position = o.position;
+  s.evaluation = o.method == "newmark" ? model::TripEvaluation::kNewmark : model::TripEvaluation::kFast;
+  if (const std::string why = s.settings.validate(); !why.empty()) throw InputError(why);
+  return s;
+}
+
+std::string harmonics_text(const std::vector<model::Harmonic>& hs) {
+  if (hs.empty()) return "none";
+  std::string out;
+  for (const auto& h : hs) {
+    if (!out.empty()) out += ", ";
+    out += "n=" + std::to_string(h.order) + " " + fixed(h.amplitude_m * 1e3, 3) + " mm";
+    if (h.phase_rad != 0) out += " @" + fixed(h.phase_rad * 180 / 3.141592653589793, 1) + " deg";
+  }
+  return out;
+}
+
+std::string settings_text(const model::FastTripSettings& s, model::TripEvaluation how) {
+  return std::string(how == model::TripEvaluation::kNewmark ? "Newmark" : "fast trip") + ", N = " +
+         std::to_string(s.mode_count) + ", zeta = " + general(s.damping_ratio) + ", y at x/L = " + general(s.output_position);
 }
 
 model::Load parse_load(const std::string& load, model::Load fallback) {

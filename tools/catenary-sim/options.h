@@ -10,6 +10,8 @@
 #include <vector>
 
 #include "catenary/config/hoist_file.h"
+#include "catenary/model/fast_trip.h"
+#include "catenary/model/resonance_curve.h"
 #include "catenary/model/simulation.h"
 
 namespace catenary::sim {
@@ -25,9 +27,19 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitRunFailed = 1;
 inline constexpr int kExitUsage = 2;
 
-// CLI11 validators with messages that name what is allowed.
+// CLI11's validators (PositiveNumber, NonNegativeNumber, Range) with messages that name
+// what is allowed and what was found, and a finite number required (CLI11 passes "nan").
 CLI::Validator finite_positive();     // a finite number > 0
 CLI::Validator finite_non_negative(); // a finite number >= 0
+CLI::Validator number_in(double lo, double hi, const std::string& what, const std::string& name);         // [lo, hi]
+CLI::Validator number_from_below(double lo, double hi, const std::string& what, const std::string& name); // [lo, hi)
+
+// The highest harmonic order m for which the harmonics m f_rot reach f_top: every harmonic
+// up to the first at or above f_top (0 when f_rot is 0).
+int harmonics_up_to(double f_top_hz, double rotation_hz);
+
+// --modes, --damping, --position.
+void add_model_options(CLI::App& app, int& modes, double& damping, double& position);
 
 // Loads and validates the hoist file; throws InputError with every problem (one per line,
 // each naming the file and the key path) when anything is wrong.
@@ -92,6 +104,41 @@ void warn_if_time_step_coarse(const std::string& command, const TripSetup& setup
 // sqrt(P/rho) at the trip's lowest tension, where the travelling string is unstable and the
 // model's response grows without bound (simulate_trip does not flag this itself).
 std::string critical_speed_problem(const TripSetup& setup, const model::SimulationResult& r);
+
+// The options of the design studies (curve, envelope): the hoist file, the cruise speed
+// (the standard trip's shape), the grooves and the model settings.
+struct StudyOptions {
+  std::string hoist_file;
+  std::vector<std::string> sheave_harmonics, drum_harmonics;
+  double speed_m_per_s = 0;    // 0: the standard trip's cruise speed
+  std::string load;            // curve only: "", "empty" or "full"
+  int modes = 16;
+  double damping = 0;
+  double position = 0.5;
+  std::string method = "fast"; // "fast" or "newmark" (the reference)
+};
+// with_speed_and_load: --speed and --load (curve); the envelope sets its own speeds and
+// covers both loads.
+void add_study_options(CLI::App& app, StudyOptions& o, bool with_speed_and_load);
+
+struct StudySetup {
+  config::HoistDescription hoist;
+  model::TripProfile trip;             // the standard trip, at --speed when given
+  std::string speed_source;            // "--speed" or "standard trip cruise"
+  model::Load load = model::Load::kEmpty;
+  model::GrooveExcitation drum;
+  std::vector<model::Harmonic> sheave; // for every rope
+  std::vector<std::pair<int, model::Harmonic>> sheave_of_rope;  // "K@N:AMP" (envelope)
+  model::FastTripSettings settings;
+  model::TripEvaluation evaluation = model::TripEvaluation::kFast;
+};
+// Reads the hoist file and checks everything; rope_prefix allows "K@N:AMP_MM[:PHASE_DEG]"
+// for the sheave of rope K alone. Throws InputError.
+StudySetup prepare_study(const StudyOptions& o, bool rope_prefix);
+
+// The excitation and the model settings in words, for tables and plots.
+std::string harmonics_text(const std::vector<model::Harmonic>& h);
+std::string settings_text(const model::FastTripSettings& s, model::TripEvaluation how);
 
 model::Load parse_load(const std::string& load, model::Load fallback);
 const char* load_name(model::Load load);

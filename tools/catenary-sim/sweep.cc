@@ -1,5 +1,6 @@
 // catenary-sim sweep: the trip over a range of imbalance coefficients b (the paper's Fig. 9
 // and 10), spread over worker threads, with a CSV and an optional gnuplot figure.
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cmath>
@@ -21,7 +22,6 @@ namespace catenary::sim {
 namespace {
 
 constexpr long kMaxPoints = 10'000;
-constexpr int kMaxHarmonic = 5;
 // A b-to within this fraction of a step of the grid counts as on it (float accumulation).
 constexpr double kGridTolerance = 1e-6;
 
@@ -128,8 +128,11 @@ int run_sweep(const SweepOptions& o) {
   write_csv(o.csv, points);
 
   const CruisePoint ref = cruise_point(setup.hoist, setup.base.payload_kg, 1.0, setup.cruise_speed_m_per_s, 1);
+  // Every harmonic up to the highest f2 of the sweep.
+  double f_top = 0;
+  for (const auto& p : points) f_top = std::max(f_top, p.f2_hz);
   std::vector<double> harmonics;
-  for (int m = 1; m <= kMaxHarmonic; ++m) harmonics.push_back(m * ref.rotation_hz);
+  for (int m = 1; m <= harmonics_up_to(f_top, ref.rotation_hz); ++m) harmonics.push_back(m * ref.rotation_hz);
   const double half_spacing_mm = 0.5 * setup.hoist.clear_spacing_m * 1e3;
 
   std::string plot_error;
@@ -144,6 +147,11 @@ int run_sweep(const SweepOptions& o) {
     }
     d.half_spacing_mm = half_spacing_mm;
     d.harmonics_hz = harmonics;
+    d.notes = {"sheave e2: " + harmonics_text(setup.base.sheave.harmonics()) + "; drum e1: " +
+                   harmonics_text(setup.base.drum.harmonics()),
+               "Newmark trip, N = " + std::to_string(setup.settings.mode_count) + ", dt = " +
+                   general(setup.settings.time_step_s) + " s, zeta = " + general(setup.settings.damping_ratio) +
+                   ", y at x/L = " + general(setup.settings.output_position) + ", speed: " + setup.speed_source};
     plot_error = plot_sweep(o.plot, d);
     if (!plot_error.empty()) std::cerr << "catenary-sim sweep: --plot: " << plot_error << '\n';
   }
@@ -176,6 +184,10 @@ int run_sweep(const SweepOptions& o) {
     std::cout << "Sweep of the imbalance coefficient b (" << count << " trips on " << workers << " threads)\n"
               << "  hoist      " << (setup.hoist.name.empty() ? o.trip.hoist_file : setup.hoist.name) << '\n'
               << "  load       " << setup.load_name << ", speed " << setup.speed_source << '\n'
+              << "  excitation sheave e2 " << harmonics_text(setup.base.sheave.harmonics()) << "; drum e1 "
+              << harmonics_text(setup.base.drum.harmonics()) << "\n"
+              << "  model      N = " << setup.settings.mode_count << ", dt = " << general(setup.settings.time_step_s)
+              << " s, zeta = " << general(setup.settings.damping_ratio) << "\n"
               << "  harmonics  m f_rot =";
     for (double h : harmonics) std::cout << ' ' << fixed(h, 3);
     std::cout << " Hz\n  collision  at " << fixed(half_spacing_mm, 0) << " mm (half the clear spacing)\n\n";

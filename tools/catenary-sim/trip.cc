@@ -37,17 +37,6 @@ void write_series_csv(const std::string& file, const model::SimulationSeries& s,
   if (std::fclose(f) != 0 || failed) throw InputError("--csv: writing " + file + " failed");
 }
 
-std::string harmonics_text(const model::GrooveExcitation& e) {
-  if (e.empty()) return "none";
-  std::string out;
-  for (const auto& h : e.harmonics()) {
-    if (!out.empty()) out += ", ";
-    out += "n=" + std::to_string(h.order) + " " + fixed(h.amplitude_m * 1e3, 3) + " mm";
-    if (h.phase_rad != 0) out += " @" + fixed(h.phase_rad * 180 / 3.141592653589793, 1) + " deg";
-  }
-  return out;
-}
-
 int run_trip(const TripCommandOptions& o) {
   TripSetup setup = prepare_trip(o.trip);
   if (!o.csv.empty()) check_writable("--csv", o.csv);
@@ -100,8 +89,8 @@ int run_trip(const TripCommandOptions& o) {
             << "  load          " << setup.load_name << " (payload " << fixed(c.payload_kg, 0) << " kg)\n"
             << "  speed         " << setup.speed_source << ", " << fixed(c.speed.duration_s(), 2) << " s, cruise "
             << fixed(setup.cruise_speed_m_per_s, 3) << " m/s\n"
-            << "  sheave e2     " << harmonics_text(c.sheave) << '\n'
-            << "  drum e1       " << harmonics_text(c.drum) << '\n'
+            << "  sheave e2     " << harmonics_text(c.sheave.harmonics()) << '\n'
+            << "  drum e1       " << harmonics_text(c.drum.harmonics()) << '\n'
             << "  model         N = " << st.mode_count << ", dt = " << st.time_step_s << " s, zeta = " << st.damping_ratio
             << ", y at x/L = " << st.output_position << "\n\n";
   Table t({"quantity", "value", "unit"});

@@ -39,8 +39,8 @@ struct EnvelopeRequest {
   std::vector<EnvelopeCatenary> catenaries;
   // The limits: a pair's sum against collision_warning_fraction of the clear spacing, each
   // catenary against amplitude_warning_m.
-  double collision_warning_fraction = 0.5;
-  double amplitude_warning_m = 0;
+  double collision_warning_fraction = 0.6;   // the daemon's collision warning, 60 %
+  double amplitude_warning_m = 0.04;         // its amplitude warning, 40 mm
   int band_points = 7;                 // b across each band, plus its resonant ones
   // The advisory: each rope's safe b at this speed (0: the highest safe cruise speed, or the
   // maximum when none is safe), over the grid below, both loads.
