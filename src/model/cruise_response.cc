@@ -205,7 +205,10 @@ Peak CruiseSolution::peak_of(const Terms& t) const {
   constexpr int kBlock = 8;
   using Block = Eigen::Array<double, kBlock, 1>;
   const size_t terms = t.c.size();
-  std::vector<cd> z(terms), step(terms);
+  // z_j and e^{s_j 8 dt} as real and imaginary arrays, so that the per-block update of every
+  // term is one vectorised loop.
+  thread_local std::vector<double> zr, zi, sr, si;
+  zr.resize(terms), zi.resize(terms), sr.resize(terms), si.resize(terms);
   std::vector<Block, Eigen::aligned_allocator<Block>> rr(terms), ri(terms);
   for (size_t j = 0; j < terms; ++j) {
     const cd one = std::exp(t.s[j] * dt);  // e^{s m dt} by powers: rounding 1e-16 per step
@@ -215,17 +218,35 @@ Peak CruiseSolution::peak_of(const Terms& t) const {
       ri[j](m) = r.imag();
       r *= one;
     }
-    step[j] = std::exp(t.s[j] * (kBlock * dt));
+    const cd step = std::exp(t.s[j] * (kBlock * dt));
+    sr[j] = step.real();
+    si[j] = step.imag();
   }
   const long blocks = (count + kBlock - 1) / kBlock;
   block_max.resize(size_t(blocks));
+  double* __restrict__ pzr = zr.data();
+  double* __restrict__ pzi = zi.data();
+  const double* __restrict__ psr = sr.data();
+  const double* __restrict__ psi = si.data();
   for (long b = 0; b < blocks; ++b) {
     if (b % 64 == 0)
-      for (size_t j = 0; j < terms; ++j) z[j] = t.c[j] * std::exp(t.s[j] * (double(b * kBlock) * dt));
-    Block out = Block::Zero();
+      for (size_t j = 0; j < terms; ++j) {
+        const cd z = t.c[j] * std::exp(t.s[j] * (double(b * kBlock) * dt));
+        pzr[j] = z.real(), pzi[j] = z.imag();
+      }
+    // Two accumulators halve the chain of dependent additions.
+    Block out = Block::Zero(), out2 = Block::Zero();
+    size_t pair = 0;
+    for (; pair + 1 < terms; pair += 2) {
+      out += pzr[pair] * rr[pair] - pzi[pair] * ri[pair];
+      out2 += pzr[pair + 1] * rr[pair + 1] - pzi[pair + 1] * ri[pair + 1];
+    }
+    if (pair < terms) out += pzr[pair] * rr[pair] - pzi[pair] * ri[pair];
+    out += out2;
     for (size_t j = 0; j < terms; ++j) {
-      out += z[j].real() * rr[j] - z[j].imag() * ri[j];
-      z[j] *= step[j];
+      const double nr = pzr[j] * psr[j] - pzi[j] * psi[j];
+      pzi[j] = pzr[j] * psi[j] + pzi[j] * psr[j];
+      pzr[j] = nr;
     }
     const long first = b * kBlock;
     if (first + kBlock <= count) {

@@ -144,10 +144,9 @@ std::optional<TripPlan> TripPlan::make(const HoistParameters& h, const TripProfi
     for (double a : {-trip.acceleration_m_per_s2, 0.0, trip.deceleration_m_per_s2})
       pa_max = std::max(pa_max, mean_rope_tension_n(h, payload, hanging_length_m(h, trip, plan.speed_.at(t).position_m), a));
   const double wave_max = std::sqrt(b_hi * pa_max / rho);
-  const double omega_top = st.mode_count * pi * wave_max / length;
   const double f1_max = wave_max / (2 * length);
   const double forcing_max = max_order * top_speed / radius;
-  const double step = ramp_step_s(forcing_max, omega_top, f1_max);
+  const double step = ramp_step_s(forcing_max, f1_max);
 
   for (size_t i = 0; i + 1 < knots.size(); ++i) {
     Phase ph;

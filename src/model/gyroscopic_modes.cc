@@ -161,26 +161,29 @@ void physical_state(const NormalizedModes& modes, const SpanScales& s, const Eig
 
 ModalCoefficients modal_coefficients(const NormalizedModes& modes, double xi) {
   const int n = modes.mode_count();
+  // The fixed shapes (per rho L, rho) and the midspan sines over j, and G J^-1.
+  Eigen::VectorXd drum(n), sheave(n), moving(n), out(n);
+  Eigen::MatrixXd g_over_j(n, n);
+  for (int j = 1; j <= n; ++j) {
+    const double sign = (j % 2 == 0) ? 1.0 : -1.0;  // (-1)^j
+    drum(j - 1) = -1.0 / (j * pi);
+    sheave(j - 1) = sign / (j * pi);
+    moving(j - 1) = -(1 - sign) / (j * pi);
+    out(j - 1) = std::sin(j * pi * xi) / double(j);
+    for (int i = 1; i <= n; ++i) g_over_j(j - 1, i - 1) = gyroscopic_entry(j, i) / double(i);
+  }
+  const auto lb = modes.left.rightCols(n);   // l_k[b_j]
+  const auto la = modes.left.leftCols(n);    // l_k[a_j]
+  const auto ra = modes.right.topRows(n);    // r_k[a_j]
   ModalCoefficients c;
   c.mu = modes.mu;
-  for (auto* v : {&c.drum, &c.sheave, &c.moving, &c.output, &c.a_share, &c.accel})
-    *v = Eigen::VectorXcd::Zero(n);
-  for (int k = 0; k < n; ++k) {
-    const auto l = modes.left.row(k);
-    const auto r = modes.right.col(k);
-    for (int j = 1; j <= n; ++j) {
-      const double sign = (j % 2 == 0) ? 1.0 : -1.0;  // (-1)^j
-      const cd lb = l(n + j - 1);
-      c.drum(k) += lb * (-1.0 / (j * pi));
-      c.sheave(k) += lb * (sign / (j * pi));
-      c.moving(k) += lb * (-(1 - sign) / (j * pi));
-      c.output(k) += std::sin(j * pi * xi) * r(j - 1) / double(j);
-      c.a_share(k) += l(j - 1) * r(j - 1);
-      cd g = 0;
-      for (int i = 1; i <= n; ++i) g += gyroscopic_entry(j, i) * r(i - 1) / double(i);
-      c.accel(k) += lb * g;
-    }
-  }
+  c.drum = lb * drum.cast<cd>();
+  c.sheave = lb * sheave.cast<cd>();
+  c.moving = lb * moving.cast<cd>();
+  c.output = ra.transpose() * out.cast<cd>();
+  c.a_share = (la.transpose().array() * ra.array()).colwise().sum().transpose();
+  const Eigen::MatrixXcd gr = g_over_j.cast<cd>() * ra;    // (G J^-1 r_k^a) per column k
+  c.accel = (lb.transpose().array() * gr.array()).colwise().sum().transpose();
   return c;
 }
 
@@ -328,7 +331,8 @@ std::optional<ModeTable> ModeTable::build(int n, double zeta, double xi, double 
   };
   const double width = hi - lo;
   // 8, 12, 16, 24, ... nodes: the interpolation error falls by about 100 per 4 nodes.
-  int count = width > 1e-12 * std::max(1.0, std::abs(hi)) ? 8 : 1;
+  // A range of 0.05 in eps or more needs 16 nodes at N = 16 (about 100 x less error per 4 nodes).
+  int count = width > 1e-12 * std::max(1.0, std::abs(hi)) ? (width >= 0.05 ? 16 : 8) : 1;
   auto next_count = [](int c) { return c < 8 ? 8 : (c % 3 == 0 ? c / 3 * 4 : c / 2 * 3); };
   std::string why;
   auto solve = [&](double eps) {

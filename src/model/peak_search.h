@@ -35,7 +35,7 @@ inline void parabola_vertex(double fm, double f0, double fp, double* offset, dou
 // y' = 0 within one sample of it. Never below the largest sample.
 // `slack_m` widens the window of candidates (for components the sampling does not resolve);
 // the kNewtonCandidates best candidates by their parabola get the Newton steps.
-inline constexpr int kNewtonCandidates = 3;
+inline constexpr int kNewtonCandidates = 2;
 // block_max (optional): the largest |y| of each block of `block` samples, known from the
 // sampling, so that only blocks that reach the window are searched.
 template <class Exact>

@@ -61,11 +61,10 @@ RampForcing ramp_forcing(const HoistParameters& h, const TripProfile& trip, cons
   return r;
 }
 
-double ramp_step_s(double max_forcing, double omega_top, double f1_hz) {
-  double h = 0.05;
+double ramp_step_s(double max_forcing, double f1_hz) {
+  double h = kMaxRampStepS;
   if (max_forcing > 0) h = std::min(h, 0.5 / max_forcing);
-  h = std::min(h, 2 * std::numbers::pi / (1.25 * omega_top + max_forcing));
-  if (f1_hz > 0) h = std::min(h, 1.0 / (16 * f1_hz));
+  if (f1_hz > 0) h = std::min(h, 1.0 / (12 * f1_hz));
   return h;
 }
 

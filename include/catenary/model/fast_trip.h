@@ -43,7 +43,7 @@ struct FastTripSettings {
   // (n1 rho - n2 rho_w) g / n1 per metre); the cruise is cut into segments of constant P
   // (each at its middle) so that the phase of the highest relevant frequency drifts by at
   // most this much within a segment.
-  double cruise_phase_tolerance_rad = 0.005;
+  double cruise_phase_tolerance_rad = 0.01;
   std::string validate() const;        // empty when valid
 };
 

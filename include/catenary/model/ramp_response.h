@@ -51,9 +51,12 @@ RampForcing ramp_forcing(const HoistParameters& hoist, const TripProfile& trip, 
                          double output_position, double t0_s, double t1_s, double max_step_s);
 
 // The step a ramp needs: the forcing's highest harmonic moves by at most 0.5 rad per step
-// and its alias 2 pi/h - Omega stays 25 % above the highest mode (omega_top), y is sampled
-// at least 16 times per period of f1, and at most 50 ms.
-double ramp_step_s(double max_forcing_rad_per_s, double omega_top_rad_per_s, double f1_hz);
+// (its fundamental is then exact, the linear interpolant's aliases at 2 pi/h +- Omega, above
+// 11 Omega, carry below 0.8 % of it), y is sampled at least 12 times per period of f1 (the
+// peak then by a parabola), and at most kMaxRampStepS. The modes' own oscillation is exact at
+// any step.
+inline constexpr double kMaxRampStepS = 0.05;
+double ramp_step_s(double max_forcing_rad_per_s, double f1_hz);
 
 struct RampResult {
   Peak peak;                           // of |y| over the ramp's nodes (time on the trip's clock)
