@@ -290,7 +290,10 @@ Peak CruiseSolution::peak() const {
     bound[size_t(p.mode)] += magnitude(p.g) * std::min(duration_s_, d > 0 ? 2 / d : duration_s_);
   }
   for (int k = 0; k < n; ++k) bound[size_t(k)] *= magnitude(output_(k));
-  const double largest = *std::max_element(bound.begin(), bound.end());
+  // Relative to the largest share of y: a mode's, or the grooves' own motion at x_out (which
+  // is all of y at creep speeds, where the modes hardly move).
+  double largest = *std::max_element(bound.begin(), bound.end());
+  for (const cd& w : boundary_) largest = std::max(largest, magnitude(w));
   // Sampled: the modes above kNegligible of the largest; sampled finely enough for their
   // own frequency: those above kResolved of it (and the forcing). The others' whole share
   // widens the window of candidate peaks (refine_peak).

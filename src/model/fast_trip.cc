@@ -54,13 +54,15 @@ std::optional<std::pair<double, double>> gyroscopic_range(const HoistParameters&
   const SpeedProfile speed = SpeedProfile::trapezoidal(trip);
   const double rho = h.main_rope_density_kg_per_m, length = h.catenary_length_m;
   double lo = 0, hi = 0;
-  // Every 50 ms and both sides of every knot (c' and with it P jump there).
+  // Both sides of every knot (c' and with it P jump there) and the quarters of each segment:
+  // eps = 4c/(L omega0) grows with |c| and falls with P, and along a segment |c| is linear
+  // and P monotone (l is), the change of |c| dominating (by 2 p c'/(b kappa c^2) >> 1), so
+  // its extremes are at the knots; the quarters guard the rest.
   std::vector<std::pair<double, double>> points;  // (t, c')
   const auto& knots = speed.knot_times_s();
   for (size_t i = 0; i + 1 < knots.size(); ++i) {
     const double accel = (speed.knot_speeds_m_per_s()[i + 1] - speed.knot_speeds_m_per_s()[i]) / (knots[i + 1] - knots[i]);
-    const int count = std::max(1, int(std::ceil((knots[i + 1] - knots[i]) / 0.05)));
-    for (int k = 0; k <= count; ++k) points.push_back({knots[i] + (knots[i + 1] - knots[i]) * k / count, accel});
+    for (int k = 0; k <= 4; ++k) points.push_back({knots[i] + (knots[i + 1] - knots[i]) * k / 4, accel});
   }
   for (const auto& [t, accel] : points) {
     const KinematicState k = speed.at(t);

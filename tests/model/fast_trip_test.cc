@@ -100,6 +100,14 @@ TEST(FastTrip, AscendingLoadedTripMatchesNewmark) {
   report("paper hoist, ascending, full", worst_deviation(c, 0.8, 1.2, 0.05, {}));
 }
 
+// At a creep speed the cruise lasts 670 s and y is mostly the grooves' own motion (the modes
+// hardly move): the envelope's slowest trips.
+TEST(FastTrip, CreepSpeedTripMatchesNewmark) {
+  Case c = paper_case();
+  c.trip.cruise_speed_m_per_s = 1.0;
+  report("paper hoist, 1 m/s", worst_deviation(c, 0.9, 1.1, 0.1, {}));
+}
+
 // 40 m at 0.75 m/s^2 never reaches cruise: accelerate, then decelerate at once.
 TEST(FastTrip, TriangularTripMatchesNewmark) {
   Case c = second_case();

@@ -68,7 +68,7 @@ class CruiseSolution {
   // component, every near-top local maximum refined by a parabola, the best few by Newton
   // steps on y' = 0 with the exact derivatives. Each mode's whole share of y is bounded
   // (|output_k| (|alpha_k(0)| + sum |g| min(T, 2/|a - lambda_k|))): modes bounded below
-  // kNegligible of the largest are left out (and the search repeated with them when their
+  // kNegligible of the largest share (a mode's or a groove harmonic's at x_out) are left out (and the search repeated with them when their
   // bounds add up to more than 10 kNegligible of the peak), modes below kResolved of it are
   // summed but not resolved by the sampling (the window of candidate peaks widens by twice
   // their bounds, and the Newton steps see them).
