@@ -1,12 +1,19 @@
 # The numerical core: no I/O, links Eigen and nothing else.
 add_library(catenary_model
+  model/band_samples.cc
+  model/cruise_response.cc
   model/excitation.cc
+  model/fast_trip.cc
   model/galerkin.cc
+  model/gyroscopic_modes.cc
   model/natural_frequencies.cc
   model/newmark.cc
+  model/ramp_response.cc
   model/resonance.cc
+  model/resonance_curve.cc
   model/simulation.cc
   model/spectrum_peak.cc
+  model/speed_envelope.cc
   model/speed_profile.cc
   model/tension.cc)
 add_library(catenary::model ALIAS catenary_model)

@@ -14,14 +14,19 @@ endfunction()
 
 catenary_test(model_tests
   SOURCES
+    model/cruise_response_test.cc
     model/excitation_test.cc
+    model/fast_trip_test.cc
     model/galerkin_test.cc
+    model/gyroscopic_modes_test.cc
     model/natural_frequencies_test.cc
     model/newmark_test.cc
     model/paper_test.cc
+    model/resonance_curve_test.cc
     model/resonance_test.cc
     model/simulation_test.cc
     model/spectrum_peak_test.cc
+    model/speed_envelope_test.cc
     model/speed_profile_test.cc
     model/tension_test.cc
   LIBS catenary::model nlohmann_json::nlohmann_json)

@@ -21,6 +21,10 @@ struct TimeInterval {
   double duration_s() const { return end_s - start_s; }
 };
 
+// The highest speed of a trapezoidal trip: its cruise speed, or the top of a triangle when
+// the distance is too short to reach it (|c|, m/s).
+double top_speed_m_per_s(const TripProfile& trip);
+
 // c(t) through knots (t_i, c_i), linear between them, so that dc/dt is constant on each
 // segment and s(t) is integrated exactly. Before the first knot and after the last the speed
 // holds the end value.
@@ -57,6 +61,9 @@ class SpeedProfile {
   double end_s() const { return times_s_.back(); }
   double duration_s() const { return end_s() - start_s(); }
   double max_abs_speed_m_per_s() const;
+  // The knots (t_i, c_i): c' is constant between neighbours.
+  const std::vector<double>& knot_times_s() const { return times_s_; }
+  const std::vector<double>& knot_speeds_m_per_s() const { return speeds_; }
 
   // The longest interval of constant speed (|dc/dt| <= accel_tolerance) at a speed of at
   // least half the maximum: the "constant-speed part" of a trip. nullopt if none.
