@@ -11,17 +11,11 @@
 
 namespace catenary::web {
 
-double cruise_mean_tension_n(const model::HoistParameters& hoist, const model::TripProfile& trip,
-                             double payload_kg) {
-  const double s_mid = 0.5 * trip.distance_m * (trip.direction == model::TripDirection::kDescending ? 1 : -1);
-  return model::mean_rope_tension_n(hoist, payload_kg, model::hanging_length_m(hoist, trip, s_mid), 0.0);
-}
-
 std::vector<double> curve_b_values(const AmplitudeCurveInput& in, double lo, double hi, int points) {
   std::vector<double> b;
   points = std::max(points, 2);
   for (int i = 0; i < points; ++i) b.push_back(lo + (hi - lo) * i / (points - 1));
-  const double p_a = cruise_mean_tension_n(in.hoist, in.trip, in.payload_kg);
+  const double p_a = model::cruise_mean_tension_n(in.hoist, in.trip, in.payload_kg);
   const double c = in.trip.cruise_speed_m_per_s;
   const double f_rot = model::rotation_frequency_hz(c, in.hoist.wheel_radius_m);
   std::vector<int> orders;
@@ -44,7 +38,7 @@ AmplitudeCurve amplitude_curve(const AmplitudeCurveInput& in) {
   out.ok = true;
   model::SimulationSettings st = in.settings;
   st.record_series = false;
-  const double p_a = cruise_mean_tension_n(in.hoist, in.trip, in.payload_kg);
+  const double p_a = model::cruise_mean_tension_n(in.hoist, in.trip, in.payload_kg);
   const double rho = in.hoist.main_rope_density_kg_per_m;
   const double c = in.trip.cruise_speed_m_per_s;
   model::CatenaryCase cc;

@@ -148,7 +148,7 @@ std::optional<AmplitudeCurveInput> amplitude_input(const LiveStore& store, const
   in.settings.mode_count = d.monitor.prediction.mode_count;
   in.settings.time_step_s = d.monitor.prediction.time_step_s;
   in.settings.damping_ratio = d.monitor.prediction.damping_ratio;
-  const double p_a = cruise_mean_tension_n(in.hoist, in.trip, in.payload_kg);
+  const double p_a = model::cruise_mean_tension_n(in.hoist, in.trip, in.payload_kg);
   const double c = in.trip.cruise_speed_m_per_s;
   const BRange range = view_range(num(*rope, "imbalance_min").value_or(*b), num(*rope, "imbalance_max").value_or(*b),
                                   in.hoist.main_rope_density_kg_per_m * c * c / p_a);

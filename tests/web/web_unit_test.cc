@@ -160,7 +160,7 @@ TEST(AmplitudeCurve, PeaksWhereFirstFrequencyMeetsTheHarmonic) {
   for (const auto& h : {testing::paper_hoist(), other_hoist()}) {
     AmplitudeCurveInput in = short_trip_input(h);
     in.sheave = {{2, 2e-3, 0.0}};
-    const double p_a = cruise_mean_tension_n(in.hoist, in.trip, 0);
+    const double p_a = model::cruise_mean_tension_n(in.hoist, in.trip, 0);
     const double f_rot = model::rotation_frequency_hz(in.trip.cruise_speed_m_per_s, h.wheel_radius_m);
     const double b_res = tension_for_frequency_n(1, 2 * f_rot, in.trip.cruise_speed_m_per_s,
                                                  h.main_rope_density_kg_per_m, h.catenary_length_m) / p_a;

@@ -40,10 +40,6 @@ struct AmplitudeCurve {
 
 AmplitudeCurve amplitude_curve(const AmplitudeCurveInput& in);
 
-// P_A at cruise (a = 0) halfway along the trip, N: the tension the curve's b multiplies.
-double cruise_mean_tension_n(const model::HoistParameters& hoist, const model::TripProfile& trip,
-                             double payload_kg);
-
 // `points` b values evenly over [lo, hi], plus every b inside where the exact f1 or f2 at
 // cruise meets m f_rot for a harmonic order present (the undamped response peaks sharply
 // there, so an even grid alone could step over the top), ascending.
