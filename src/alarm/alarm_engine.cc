@@ -80,6 +80,7 @@ AlarmEngine::AlarmEngine(std::vector<AlarmRule> rules) {
     Entry e;
     e.record.state.id = r.id;
     e.record.state.unit = r.unit;
+    e.record.state.boolean = r.boolean;
     e.record.state.limit = r.threshold(r.lowest_severity()).value_or(0);
     e.rule = std::move(r);
     const AlarmId id = e.rule.id;
@@ -116,9 +117,9 @@ void AlarmEngine::refresh_message(Entry& e) {
     st.message = tr.detail;
   } else if (!st.value) {
     st.message = name + ": no value yet";
-  } else if (r.unit.empty() && r.threshold(r.lowest_severity()) == 1.0 &&
-             (*st.value == 0 || *st.value == 1)) {
-    st.message = name + (*st.value == 1 ? ": condition present" : ": condition clear");
+  } else if (r.boolean || (r.unit.empty() && r.threshold(r.lowest_severity()) == 1.0 &&
+                            (*st.value == 0 || *st.value == 1))) {
+    st.message = name + (*st.value >= 0.5 ? ": condition present" : ": condition absent");
   } else {
     const char* cmp = r.direction == LimitDirection::kHigh ? " >= " : " <= ";
     const Severity level = tr.condition;
@@ -131,6 +132,62 @@ void AlarmEngine::refresh_message(Entry& e) {
                    " limit " + with_unit(r.threshold(low).value_or(0), r.unit);
     }
   }
+}
+
+std::string AlarmEngine::reason_for(const Entry& e, const Published& before, double t_s, Cause cause,
+                                    const std::string& who) const {
+  const AlarmState& st = e.record.state;
+  const ConditionTracker& tr = e.record.tracker;
+  const AlarmRule& r = e.rule;
+  const auto held = [&](double v) { return r.boolean ? std::string(v >= 0.5 ? "present" : "absent") : with_unit(v, r.unit); };
+  const std::string now = st.value ? "; now " + held(*st.value) : std::string();
+  const std::string by = who.empty() ? std::string() : " by " + who;
+  switch (cause) {
+    case Cause::kAcknowledge: return "acknowledged" + by + now;
+    case Cause::kShelve:
+      return "shelved" + by + " for " + number_text(st.shelved_until_s.value_or(t_s) - t_s) + " s" + now;
+    case Cause::kUnshelve: return "taken off the shelf" + by + now;
+    case Cause::kShelfExpiry:
+      return std::string("the shelf ended; condition ") + (tr.debounced != Severity::kNone ? "present" : "absent") + now;
+    case Cause::kSuppress: return st.suppressed_reason;
+    case Cause::kUnsuppress:
+      return "winder " + r.meaningful_in.text() + " again: judged afresh from the next value" +
+             (r.on_delay_s > 0 ? " (on-delay " + number_text(r.on_delay_s) + " s)" : std::string());
+    case Cause::kCondition: break;
+  }
+  // The condition's own test: rising to a level needs its threshold reached for the on-delay;
+  // falling needs the value past the threshold of the level it left, less the deadband, for
+  // the off-delay. The delay counts from the first value that met the test.
+  const bool high = r.direction == LimitDirection::kHigh;
+  const bool rising = st.severity > before.severity;
+  const double delay_s = rising ? r.on_delay_s : r.off_delay_s;
+  const std::string for_delay = delay_s > 0 ? " for " + number_text(delay_s) + " s" : std::string();
+  const std::string from =
+      tr.level_value && st.value && *tr.level_value != *st.value && !r.boolean ? " (from " + held(*tr.level_value) + ")" : std::string();
+  if (r.boolean) return std::string(rising ? "present" : "absent") + for_delay;
+  std::string test;
+  bool inside_deadband = false;
+  if (rising) {
+    const double th = r.threshold(st.severity).value_or(0);
+    test = std::string(high ? "≥ " : "≤ ") + with_unit(th, r.unit);
+    inside_deadband = st.value && (high ? *st.value < th : *st.value > th);
+  } else {
+    // The lowest configured level above the one the alarm fell to: the threshold it left.
+    Severity left = Severity::kNone;
+    for (Severity l : kLevels)
+      if (l > st.severity && l <= before.severity && r.threshold(l)) { left = l; break; }
+    const double th = r.threshold(left == Severity::kNone ? r.lowest_severity() : left).value_or(0);
+    const double edge = high ? th - r.deadband : th + r.deadband;
+    test = std::string(high ? "< " : "> ") + with_unit(edge, r.unit);
+    if (r.deadband > 0)
+      test += std::string(" (") + severity_name(left == Severity::kNone ? r.lowest_severity() : left) +
+              " limit " + with_unit(th, r.unit) + (high ? " − " : " + ") + with_unit(r.deadband, r.unit) +
+              " deadband)";
+    inside_deadband = false;
+  }
+  std::string out = test + for_delay + from + now;
+  if (inside_deadband) out += ", inside the " + with_unit(r.deadband, r.unit) + " deadband";
+  return out;
 }
 
 // Brings one alarm to event time t_s. Deadlines (a delay ending, a shelf expiring) that fall
@@ -180,6 +237,8 @@ void AlarmEngine::apply_context(Entry& e, OperatingContext ctx, double t_s, Out&
     tr.condition = tr.debounced = Severity::kNone;
     tr.pending_since_s.reset();
     tr.active_since_s.reset();
+    tr.level_value.reset();
+    tr.level_since_s.reset();
   } else {
     st.suppressed = false;
     st.suppressed_reason.clear();
@@ -253,8 +312,20 @@ void AlarmEngine::emit_if_changed(Entry& e, const Published& before, double t_s,
   tr.message = st.message;
   tr.cause = cause;
   tr.who = who;
+  tr.boolean = e.rule.boolean;
+  tr.reason = reason_for(e, before, t_s, cause, who);
+  const ConditionTracker& ct = e.record.tracker;
+  if (cause == Cause::kCondition && ct.level_value) {
+    tr.decided_value = ct.level_value;
+    tr.decided_t_s = ct.level_since_s;
+  } else {
+    tr.decided_value = st.value;
+    tr.decided_t_s = st.value ? std::optional<double>(t_s) : std::nullopt;
+  }
   st.last_event_id = tr.event_id;
   st.last_change_s = t_s;
+  st.reason = tr.reason;
+  st.decided_value = tr.decided_value;
   out.push_back(std::move(tr));
 }
 
@@ -270,8 +341,15 @@ std::vector<AlarmTransition> AlarmEngine::update(const AlarmId& id, double value
   if (std::isfinite(value)) {
     e.record.state.value = value;
     e.record.tracker.detail = std::move(detail);
-    if (!e.record.state.suppressed)
-      set_condition(e, level_for(e.rule, e.record.tracker.condition, value), t);
+    if (!e.record.state.suppressed) {
+      ConditionTracker& ct = e.record.tracker;
+      const Severity level = level_for(e.rule, ct.condition, value);
+      if (level != ct.condition || !ct.level_value) {
+        ct.level_value = value;
+        ct.level_since_s = t;
+      }
+      set_condition(e, level, t);
+    }
     refresh_message(e);
     advance(e, t, out);  // a zero delay falls due at once
   }
@@ -428,6 +506,7 @@ std::vector<std::string> AlarmEngine::restore(const EngineSnapshot& snapshot) {
     tr.debounced = configured_level(e.rule, tr.debounced);
     AlarmState& st = e.record.state;
     st.unit = e.rule.unit;
+    st.boolean = e.rule.boolean;
     IsaState isa = st.shelved ? IsaState::kShelved : st.suppressed ? IsaState::kSuppressed : st.isa;
     if (is_active(isa) && tr.debounced == Severity::kNone) isa = IsaState::kRtnUnack;
     const auto since = st.since_s;

@@ -58,6 +58,7 @@ AlarmRule boolean_rule(AlarmId id, Severity severity, std::string description,
   }
   r.on_delay_s = on_delay_s;
   r.off_delay_s = off_delay_s;
+  r.boolean = true;
   return r;
 }
 

@@ -66,6 +66,25 @@ std::optional<OperatingState> parse_operating_state(const std::string& n) {
   return parse_of(kOperatingStates, n);
 }
 
+const char* transition_kind(IsaState from, IsaState to, Severity from_severity, Severity severity,
+                            Cause cause) {
+  const auto active = [](IsaState s) { return s == IsaState::kUnackActive || s == IsaState::kAckActive; };
+  switch (cause) {
+    case Cause::kAcknowledge: return "acknowledged";
+    case Cause::kShelve: return from == IsaState::kShelved ? "re-shelved" : "shelved";
+    case Cause::kUnshelve: return "unshelved";
+    case Cause::kShelfExpiry: return "shelf ended";
+    case Cause::kSuppress: return "suppressed";
+    case Cause::kUnsuppress: return "unsuppressed";
+    case Cause::kCondition: break;
+  }
+  if (active(to) && !active(from)) return "raised";
+  if (active(to)) return severity > from_severity ? "escalated" : severity < from_severity ? "de-escalated" : "changed";
+  if (to == IsaState::kRtnUnack) return "cleared, unacknowledged";
+  if (to == IsaState::kNormal) return "cleared";
+  return "changed";
+}
+
 std::string OperatingStateSet::text() const {
   std::string out;
   for (const auto& [s, name] : kOperatingStates)

@@ -30,6 +30,8 @@ Json record_json(const AlarmRecord& r) {
       {"updated", number_or_null(s.updated_s)},
       {"event_id", s.last_event_id},
       {"changed", number_or_null(s.last_change_s)},
+      {"reason", s.reason},
+      {"decided_value", number_or_null(s.decided_value)},
   };
   Json tracker = {
       {"condition", severity_name(t.condition)},
@@ -38,6 +40,8 @@ Json record_json(const AlarmRecord& r) {
       {"active_since", number_or_null(t.active_since_s)},
       {"last_t", number_or_null(t.last_t_s)},
       {"detail", t.detail},
+      {"level_value", number_or_null(t.level_value)},
+      {"level_since", number_or_null(t.level_since_s)},
   };
   return {{"type", type_name(s.id.type)}, {"subject", s.id.subject}, {"state", state},
           {"tracker", tracker}};
@@ -110,6 +114,8 @@ std::optional<AlarmRecord> read_record(const nlohmann::json& doc, const std::str
   s.updated_s = nullable_number(st, "updated");
   s.last_event_id = unsigned_number(st, "event_id").value_or(0);
   s.last_change_s = nullable_number(st, "changed");
+  s.reason = st.string("reason", false).value_or("");  // absent in older files
+  s.decided_value = nullable_number(st, "decided_value");
   st.finish();
   if (s.shelved && !s.shelved_until_s)
     problems.add(st.key_path("shelved_until"), "a shelved alarm needs the shelf's end time");
@@ -122,6 +128,8 @@ std::optional<AlarmRecord> read_record(const nlohmann::json& doc, const std::str
   t.active_since_s = nullable_number(tr, "active_since");
   t.last_t_s = nullable_number(tr, "last_t");
   t.detail = tr.string("detail", false).value_or("");
+  t.level_value = nullable_number(tr, "level_value");
+  t.level_since_s = nullable_number(tr, "level_since");
   tr.finish();
   top.finish();
   if (problems.list().size() != before) return std::nullopt;

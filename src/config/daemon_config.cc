@@ -28,6 +28,7 @@ struct TypeDefaults {
   std::optional<double> warning = std::nullopt, alarm = std::nullopt, critical = std::nullopt;
   double deadband = 0, on_delay_s = 0, off_delay_s = 0;
   alarm::OperatingStateSet meaningful_in = alarm::OperatingStateSet::all();
+  bool boolean = false;  // a yes/no condition (1 present, 0 absent)
 };
 
 constexpr alarm::OperatingStateSet kTurning{OperatingState::kAccelerating, OperatingState::kSteady,
@@ -57,9 +58,9 @@ TypeDefaults imbalance_defaults() {
   return {.unit = "%", .warning = 7.5, .alarm = 10, .critical = 20, .deadband = 1, .on_delay_s = 10,
           .off_delay_s = 60};
 }
-TypeDefaults equalizer_defaults() { return {.alarm = 1, .on_delay_s = 30, .off_delay_s = 60}; }
-TypeDefaults sensor_defaults() { return {.warning = 1, .off_delay_s = 10}; }
-TypeDefaults model_defaults() { return {.warning = 1}; }
+TypeDefaults equalizer_defaults() { return {.alarm = 1, .on_delay_s = 30, .off_delay_s = 60, .boolean = true}; }
+TypeDefaults sensor_defaults() { return {.warning = 1, .off_delay_s = 10, .boolean = true}; }
+TypeDefaults model_defaults() { return {.warning = 1, .boolean = true}; }
 
 // Reads one alarm type's section over its defaults into a rule template.
 AlarmRule read_type(ObjectReader& alarms, const std::string& type, TypeDefaults d) {
@@ -80,6 +81,7 @@ AlarmRule read_type(ObjectReader& alarms, const std::string& type, TypeDefaults 
   rule.off_delay_s = r.number_or("off_delay_s", d.off_delay_s, Range::between(0, 3600));
   rule.max_shelve_s = r.number_or("max_shelve_s", 8 * 3600.0, Range::between(0, 7 * 86400.0));
   rule.meaningful_in = d.meaningful_in;
+  rule.boolean = d.boolean;
   if (const nlohmann::json* states = r.array("meaningful_in", false)) {
     alarm::OperatingStateSet set;
     for (size_t i = 0; i < states->size(); ++i) {

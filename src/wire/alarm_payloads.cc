@@ -33,6 +33,9 @@ Json state_json(const alarm::AlarmState& s) {
   j["updated"] = number_or_null(s.updated_s);
   j["event_id"] = s.last_event_id;
   j["changed"] = number_or_null(s.last_change_s);
+  j["boolean"] = s.boolean;
+  j["reason"] = string_or_null(s.reason);
+  j["decided_value"] = number_or_null(s.decided_value);
   return j;
 }
 
@@ -56,6 +59,11 @@ Json transition_json(const alarm::AlarmTransition& t) {
   j["unit"] = t.unit;
   j["t"] = number_or_null(t.t_s);
   j["message"] = t.message;
+  j["what"] = alarm::transition_kind(t.from, t.to, t.from_severity, t.severity, t.cause);
+  j["boolean"] = t.boolean;
+  j["reason"] = string_or_null(t.reason);
+  j["decided_value"] = number_or_null(t.decided_value);
+  j["decided_t"] = number_or_null(t.decided_t_s);
   return j;
 }
 

@@ -10,6 +10,7 @@ catenary_test(alarm_tests
     state_file_json_test.cc
     outbox_test.cc
     state_store_test.cc
-  LIBS catenary::alarm catenary::alarm_store catenary_test_support)
+    transition_reason_test.cc
+  LIBS catenary::alarm catenary::alarm_store catenary_test_support fmt::fmt)
 # durable_file.h is the store's own header (not public): its tests read it from src/.
 target_include_directories(alarm_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/alarm)

@@ -29,6 +29,10 @@ struct ConditionTracker {
   std::optional<double> active_since_s;   // debounced became active (from none) at this time
   std::optional<double> last_t_s;         // latest event time seen by this alarm
   std::string detail;                     // the caller's message for the held value
+  // The value that brought the condition to its present level, and when (what a transition
+  // at the end of a delay was decided on).
+  std::optional<double> level_value;
+  std::optional<double> level_since_s;
 };
 
 struct AlarmRecord {
@@ -122,6 +126,9 @@ class AlarmEngine {
   void emit_if_changed(Entry& e, const Published& before, double t_s, Cause cause,
                        const std::string& who, Out& out);
   void refresh_message(Entry& e);
+  // How a transition from `before` to the present state was decided, in words.
+  std::string reason_for(const Entry& e, const Published& before, double t_s, Cause cause,
+                         const std::string& who) const;
 
   std::map<AlarmId, Entry> entries_;
   std::uint64_t next_event_id_ = 1;

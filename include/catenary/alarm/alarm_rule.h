@@ -36,6 +36,8 @@ struct AlarmRule {
   OperatingStateSet meaningful_in = OperatingStateSet::all();
   // Longest shelf an operator may set; 0 means no limit.
   double max_shelve_s = 8 * 3600.0;
+  // A yes/no condition (value 1 present, 0 absent): shown as present/absent, not as a number.
+  bool boolean = false;
 
   // The threshold of a severity, nullopt when not configured (or for kNone).
   std::optional<double> threshold(Severity s) const;

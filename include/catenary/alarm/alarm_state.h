@@ -61,6 +61,9 @@ struct AlarmState {
   std::optional<double> updated_s;      // event time of the latest value or tick
   std::uint64_t last_event_id = 0;      // id of the transition that produced this state; 0: none
   std::optional<double> last_change_s;  // event time of that transition
+  bool boolean = false;                 // a yes/no condition: value 1 present, 0 absent
+  std::string reason;                   // how that transition was decided (AlarmTransition::reason)
+  std::optional<double> decided_value;  // the value that decided it (AlarmTransition::decided_value)
 };
 
 struct AlarmTransition {
@@ -76,6 +79,22 @@ struct AlarmTransition {
   std::string message;
   Cause cause = Cause::kCondition;
   std::string who;      // operator for ack/shelve/unshelve; empty otherwise
+  bool boolean = false; // a yes/no condition: value 1 present, 0 absent
+  // How it was decided, in words: the rule's test, the delay it held for, the value that met
+  // it first and the value now, e.g. "≥ 10 % for 10 s (from 10.4 %); now 9.37 %, inside the
+  // 1 % deadband"; for the other causes who or what did it ("winder accelerating; ...").
+  std::string reason;
+  // Condition transitions: the value that first met the test, at decided_t_s (the value may
+  // have moved since, within the deadband: `value` is the one held at t_s). Other causes:
+  // the value held at t_s.
+  std::optional<double> decided_value;
+  std::optional<double> decided_t_s;
 };
+
+// What a transition did, in one or two words: "raised", "escalated", "de-escalated",
+// "cleared", "cleared, unacknowledged", "acknowledged", "shelved", "re-shelved", "unshelved",
+// "shelf ended", "suppressed", "unsuppressed", "changed".
+const char* transition_kind(IsaState from, IsaState to, Severity from_severity, Severity severity,
+                            Cause cause);
 
 }  // namespace catenary::alarm

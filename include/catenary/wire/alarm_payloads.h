@@ -11,12 +11,13 @@ namespace catenary::wire {
 
 // The retained state: the contract's active, acked, severity, value, limit, unit, since,
 // message, plus type, subject, state, shelved, shelved_until, shelved_by, suppressed,
-// suppressed_reason, acked_by, updated, event_id, changed.
+// suppressed_reason, acked_by, updated, event_id, changed, boolean, reason, decided_value.
 nlohmann::json state_json(const alarm::AlarmState& s);
 std::string state_payload(const alarm::AlarmState& s);
 
 // One transition on event/alarm: id, type, subject, topic, from, to, cause, by, severity,
-// from_severity, active, value, limit, unit, t, message.
+// from_severity, active, value, limit, unit, t, message, what, boolean, reason, decided_value,
+// decided_t.
 nlohmann::json transition_json(const alarm::AlarmTransition& t);
 std::string transition_payload(const alarm::AlarmTransition& t);
 
