@@ -59,10 +59,12 @@ target_compile_options(catenary_warnings INTERFACE
 # GCC 12 with -march=native on a CPU with AVX-512 reports false "(may be) used
 # uninitialized" and "array subscript ... outside array bounds" inside its own intrinsics
 # headers (avx512fintrin.h, e.g. _mm512_undefined_pd; GCC PR 105593) wherever Eigen's
-# kernels are inlined into our code: they stay warnings, not errors, there.
+# kernels are inlined into our code: about 500 lines of a native build that a newcomer reads
+# as breakage. These two warnings are off in native GCC 12 builds; the portable builds
+# (tools/package, tools/sanitize: no -march=native) keep them, so the project's own code is
+# still checked for them.
 if(CATENARY_NATIVE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
-  target_compile_options(catenary_warnings INTERFACE
-    -Wno-error=maybe-uninitialized -Wno-error=uninitialized -Wno-error=array-bounds)
+  target_compile_options(catenary_warnings INTERFACE -Wno-uninitialized -Wno-array-bounds)
 endif()
 
 add_subdirectory(src)

@@ -1,7 +1,6 @@
 // Security: TLS with client certificates (and a wrong CA), username/password, a broker ACL
 // under which only the operator may command, payload caps and command validation, and that
 // nothing but the explicit insecure_skip_verify option turns TLS verification off.
-#include <regex>
 
 #include "faults_support.h"
 
@@ -281,11 +280,29 @@ TEST_F(SecurityTest, OversizePayloadsAreDroppedAndBadCommandsRefusedWithAReason)
   EXPECT_EQ(d.wait(kWait), 0) << d.log();
 }
 
+// `word` followed, after optional blanks, by `next` (a character), and then not by `not_after`
+// (0: anything). Plain string search: <regex> drew false GCC 12 warnings in this file.
+bool followed_by(const std::string& text, const std::string& word, char next, char not_after = 0) {
+  for (auto at = text.find(word); at != std::string::npos; at = text.find(word, at + 1)) {
+    auto k = at + word.size();
+    while (k < text.size() && (text[k] == ' ' || text[k] == '\t')) ++k;
+    if (k < text.size() && text[k] == next && (not_after == 0 || k + 1 >= text.size() || text[k + 1] != not_after))
+      return true;
+  }
+  return false;
+}
+
+// A call or a use that could weaken TLS verification.
+bool weakens_verification(const std::string& code) {
+  for (const char* word : {"tls_insecure_set", "tls_opts_set", "SSL_VERIFY_NONE", "verify_peer", "CURLOPT_SSL_VERIFY"})
+    if (code.find(word) != std::string::npos) return true;
+  return followed_by(code, "set_verify", '(');
+}
+
 // Only the explicit option turns verification off: every call that could weaken it in the
 // sources is guarded by `insecure_skip_verify`, which is read from the file and logged.
 TEST(SecuritySources, OnlyInsecureSkipVerifyTurnsTlsVerificationOff) {
   const std::filesystem::path root = CATENARY_SOURCE_DIR;
-  const std::regex weakening(R"(tls_insecure_set|tls_opts_set|SSL_VERIFY_NONE|set_verify\s*\(|verify_peer|CURLOPT_SSL_VERIFY)");
   std::vector<std::string> hits;
   for (const char* dir : {"src", "include", "tools"}) {
     for (const auto& e : std::filesystem::recursive_directory_iterator(root / dir)) {
@@ -297,7 +314,7 @@ TEST(SecuritySources, OnlyInsecureSkipVerifyTurnsTlsVerificationOff) {
       for (std::string l; std::getline(in, l);) lines.push_back(l);
       for (std::size_t i = 0; i < lines.size(); ++i) {
         const std::string code = lines[i].substr(0, lines[i].find("//"));  // comments do not count
-        if (!std::regex_search(code, weakening)) continue;
+        if (!weakens_verification(code)) continue;
         const std::string where = std::filesystem::relative(e.path(), root).string() + ":" + std::to_string(i + 1);
         hits.push_back(where);
         bool guarded = false;
@@ -318,8 +335,8 @@ TEST(SecuritySources, OnlyInsecureSkipVerifyTurnsTlsVerificationOff) {
   for (const char* dir : {"src", "tools"})
     for (const auto& e : std::filesystem::recursive_directory_iterator(root / dir)) {
       if (!e.is_regular_file() || e.path().extension() != ".cc") continue;
-      static const std::regex assignment(R"(insecure_skip_verify\s*=[^=])");
-      if (!std::regex_search(read_text(e.path().string()), assignment)) continue;
+      // An assignment: `insecure_skip_verify =` but not `==`.
+      if (!followed_by(read_text(e.path().string()), "insecure_skip_verify", '=', '=')) continue;
       const std::string file = std::filesystem::relative(e.path(), root).string();
       EXPECT_TRUE(file == "src/config/daemon_config.cc" || file == "src/daemon/broker_options.cc") << file;
     }
