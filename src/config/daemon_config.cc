@@ -345,7 +345,17 @@ std::optional<DaemonConfig> read_daemon_config(const nlohmann::json& doc, const 
   if (hoist_file) {
     c.hoist_file = resolve(base, *hoist_file);
     std::string hoist_error;
-    if (auto h = config::load_hoist_file(c.hoist_file, &hoist_error)) {
+    std::error_code ec;
+    if (!std::filesystem::exists(c.hoist_file, ec)) {
+      // Say where it was looked for: a relative path is taken from this file's directory.
+      const std::filesystem::path looked = std::filesystem::absolute(c.hoist_file, ec).lexically_normal();
+      problems.add("/hoist_file", "no hoist file \"" + *hoist_file + "\": looked for " + looked.string() +
+                                      (std::filesystem::path(*hoist_file).is_absolute()
+                                           ? std::string()
+                                           : " (a relative path is taken from the directory of the configuration "
+                                             "file, " +
+                                                 std::filesystem::absolute(base, ec).lexically_normal().string() + ")"));
+    } else if (auto h = config::load_hoist_file(c.hoist_file, &hoist_error)) {
       m.hoist = *h;
     } else {
       problems.add("/hoist_file", "the hoist file is not valid:\n" + hoist_error);

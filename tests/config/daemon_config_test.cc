@@ -101,6 +101,11 @@ TEST(DaemonConfig, ABadHoistFileIsTheOnlyProblemReported) {
   EXPECT_NE(error.find("/hoist_file"), std::string::npos) << error;
   // The keys after it are fine: they are not called unknown.
   EXPECT_EQ(error.find("unknown key"), std::string::npos) << error;
+  // A missing file is named with where it was looked for: the configuration file's directory.
+  const std::string dir = std::filesystem::absolute(std::filesystem::path(file).parent_path()).lexically_normal().string();
+  EXPECT_NE(error.find("no hoist file \"nosuch.json\""), std::string::npos) << error;
+  EXPECT_NE(error.find("looked for " + (std::filesystem::path(dir) / "nosuch.json").string()), std::string::npos) << error;
+  EXPECT_NE(error.find("directory of the configuration file, " + dir), std::string::npos) << error;
 }
 
 TEST(DaemonConfig, MissingOrBrokenFilesAreNamed) {
