@@ -1,6 +1,8 @@
 // What the daemon says about itself: systemd's STATUS= line and the rate-bounded summary of
 // bad input in the log.
 #include <algorithm>
+#include <chrono>
+#include <iomanip>
 #include <sstream>
 
 #include <spdlog/spdlog.h>
@@ -24,7 +26,21 @@ std::string Daemon::status_line() const {
   for (const auto& a : monitor_->alarm_snapshot().alarms) active += a.state.active ? 1 : 0;
   std::ostringstream o;
   o << (client_->connected() ? "connected to " : "not connected to ") << client_options_.host << ":"
-    << client_options_.port << "; messages " << in.messages << " (" << rejected << " bad); alarms active "
+    << client_options_.port;
+  // Without a connection: how long it has been trying, so that a daemon waiting for its
+  // broker does not look hung (the client logs the same at most every outage_log_interval_s).
+  if (!client_->connected() && s.attempts_in_outage > 0) {
+    o << " (attempt " << s.attempts_in_outage;
+    if (s.next_attempt) {
+      const double next_s =
+          std::max(0.0, std::chrono::duration<double>(*s.next_attempt - std::chrono::steady_clock::now()).count());
+      o << ", next in " << std::fixed << std::setprecision(1) << next_s << std::defaultfloat << std::setprecision(6) << " s";
+    } else {
+      o << " under way";
+    }
+    o << ")";
+  }
+  o << "; messages " << in.messages << " (" << rejected << " bad); alarms active "
     << active << "; events " << m.alarm_transitions << ", pending " << outbox_->pending_count()
     << "; predictions " << m.predictions_applied << "; connects " << s.connects;
   if (const auto refused = delivery_failures_.load()) o << "; events refused by the broker " << refused;

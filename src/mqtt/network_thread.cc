@@ -177,8 +177,9 @@ void MqttClient::Impl::failed(const std::string& why) {
   counters.connect_failures++;
   // The first failure of an outage, and any new reason, at once; the same reason again only
   // in the outage line (report_outage), at most every outage_log_interval_s.
-  const std::string text = fmt::format("MQTT {}: cannot connect: {}; retrying in {:.1f} s",
-                                       where(), why, f.delay_s);
+  const std::string text =
+      fmt::format("MQTT {}: cannot connect: {}; retrying in {:.1f} s (backing off; a summary every {} s while it lasts)",
+                  where(), why, f.delay_s, opts.outage_log_interval_s);
   if (f.first_of_outage || why != logged_failure) {
     logger->warn("{}", text);
     logged_failure = why;
