@@ -108,18 +108,29 @@ void AlarmEvaluator::evaluate(const Estimates& e, const PredictionStatus& predic
     std::vector<double> amp_mm(static_cast<size_t>(n), 0.0);
     for (const auto& c : latest->catenaries)
       if (c.catenary >= 1 && c.catenary <= n) amp_mm[static_cast<size_t>(c.catenary - 1)] = c.max_amplitude_m * 1e3;
+    // One amplitude per catenary: the larger of the predicted and a current measured one,
+    // the same value in its amplitude alarm and in both of its collision sums.
+    std::vector<double> now_mm(static_cast<size_t>(n), 0.0);
+    std::vector<std::string> source(static_cast<size_t>(n), "predicted");
     for (int k = 1; k <= n; ++k) {
       const size_t i = static_cast<size_t>(k - 1);
-      const bool measured = e.transverse_current[i];
-      const double a = measured ? std::max(amp_mm[i], e.measured_transverse_mm[i]) : amp_mm[i];
-      update(alarm::amplitude_id(k), a, now_s, ctx, emit, measured ? "predicted or measured" : "predicted");
+      const bool measured = e.transverse_current[i] && e.measured_transverse_mm[i] > amp_mm[i];
+      now_mm[i] = measured ? e.measured_transverse_mm[i] : amp_mm[i];
+      if (measured) source[i] = "measured";
+      const std::string detail =
+          e.transverse_current[i]
+              ? fmt::format("{} {:.0f} mm (predicted {:.0f} mm, measured {:.0f} mm)", source[i], now_mm[i], amp_mm[i],
+                            e.measured_transverse_mm[i])
+              : fmt::format("predicted {:.0f} mm (no transverse measurement)", now_mm[i]);
+      update(alarm::amplitude_id(k), now_mm[i], now_s, ctx, emit, detail);
     }
     const double spacing_mm = config_.hoist.clear_spacing_m * 1e3;
     for (int k = 1; k < n; ++k) {
-      const double sum = amp_mm[static_cast<size_t>(k - 1)] + amp_mm[static_cast<size_t>(k)];
+      const size_t i = static_cast<size_t>(k - 1);
+      const double sum = now_mm[i] + now_mm[i + 1];
       update(alarm::collision_id(k), 100 * sum / spacing_mm, now_s, ctx, emit,
-             fmt::format("predicted {:.0f} + {:.0f} mm = {:.0f} mm against {:.0f} mm clear spacing",
-                         amp_mm[static_cast<size_t>(k - 1)], amp_mm[static_cast<size_t>(k)], sum, spacing_mm));
+             fmt::format("{} {:.0f} + {} {:.0f} mm = {:.0f} mm against {:.0f} mm clear spacing", source[i], now_mm[i],
+                         source[i + 1], now_mm[i + 1], sum, spacing_mm));
     }
   }
   // Predictions stale (inputs there but nothing new) or failed.

@@ -78,6 +78,44 @@ TEST(AlarmEvaluator, CollisionIsTheSumOfTwoPredictedAmplitudesAgainstTheClearSpa
   EXPECT_EQ(*ev.value(alarm::model_id()), 0.0);
 }
 
+// One alarm, one current value: a catenary's measured transverse motion larger than its
+// prediction is the amplitude its amplitude alarm shows and the one both of its collision
+// sums use (before, the table showed 496 mm measured while the collision used 224 mm).
+TEST(AlarmEvaluator, AMeasuredAmplitudeIsTheSameInItsAmplitudeAndCollisionAlarms) {
+  for (const config::MonitorConfig& c : {testing::paper_monitor_config(), testing::second_hoist_monitor_config()}) {
+    const int n = c.hoist.rope_count();
+    Evaluation ev{c};
+    PredictionResult p;
+    p.ok = true;
+    p.t_s = kT0;
+    for (int k = 1; k <= n; ++k) {
+      CatenaryPrediction cp;
+      cp.catenary = k;
+      cp.ok = true;
+      cp.max_amplitude_m = 0.020;  // 20 mm each
+      p.catenaries.push_back(cp);
+    }
+    Estimates e = steady_estimates(c, std::vector<double>(size_t(n), 1.0));
+    const int loud = n - 1;  // a catenary with two neighbours (n >= 3)
+    e.transverse_current[size_t(loud - 1)] = true;
+    e.measured_transverse_mm[size_t(loud - 1)] = 75;  // larger than the prediction: it counts
+    e.transverse_current[size_t(n - 1)] = true;
+    e.measured_transverse_mm[size_t(n - 1)] = 5;      // smaller: the prediction counts
+    ev.run(e, {&p, kT0 - 1}, kT0, kT0 - 100);
+    const double spacing_mm = c.hoist.clear_spacing_m * 1e3;
+    auto amp = [&](int k) { return *ev.value(alarm::amplitude_id(k)); };
+    EXPECT_NEAR(amp(loud), 75, 1e-9);
+    EXPECT_NEAR(amp(n), 20, 1e-9);
+    EXPECT_NEAR(amp(1), 20, 1e-9);
+    for (int k = 1; k < n; ++k)
+      EXPECT_NEAR(*ev.value(alarm::collision_id(k)), 100 * (amp(k) + amp(k + 1)) / spacing_mm, 1e-9) << k;
+    EXPECT_NE(ev.engine.state(alarm::amplitude_id(loud)).message.find("measured 75 mm"), std::string::npos)
+        << ev.engine.state(alarm::amplitude_id(loud)).message;
+    EXPECT_NE(ev.engine.state(alarm::collision_id(loud)).message.find("measured 75"), std::string::npos)
+        << ev.engine.state(alarm::collision_id(loud)).message;
+  }
+}
+
 TEST(AlarmEvaluator, ResonanceIsTheSmallestMarginToAPresentHarmonic) {
   const config::MonitorConfig c = testing::paper_monitor_config();
   Evaluation ev{c};
