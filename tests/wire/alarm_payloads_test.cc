@@ -92,6 +92,32 @@ TEST(AlarmPayloads, TransitionPayloadCarriesItsId) {
   EXPECT_EQ(j["unit"], "mm");
   EXPECT_DOUBLE_EQ(j["t"].get<double>(), kT0);
   EXPECT_TRUE(j["message"].is_string());
+  // What it did and how it was decided (no delay: the value that decided is the value now).
+  EXPECT_EQ(j["what"], "raised");
+  EXPECT_EQ(j["boolean"], false);
+  EXPECT_EQ(j["reason"], "≥ 350 mm; now 366 mm");
+  EXPECT_EQ(j["decided_value"], 366.0);
+  EXPECT_DOUBLE_EQ(j["decided_t"].get<double>(), kT0);
+  const auto state = state_json(e.state(r.id));
+  EXPECT_EQ(state["reason"], j["reason"]);
+  EXPECT_EQ(state["decided_value"], 366.0);
+}
+
+TEST(AlarmPayloads, ABooleanConditionSaysSo) {
+  const AlarmRule r = boolean_rule(equalizer_id(2), Severity::kAlarm, "equilibrator cylinder 2#");
+  AlarmEngine e({r});
+  const auto out = e.update(r.id, 1, kT0, {OperatingState::kSteady});
+  ASSERT_EQ(out.size(), 1u);
+  const auto j = transition_json(out[0]);
+  EXPECT_EQ(j["boolean"], true);
+  EXPECT_EQ(j["reason"], "present");
+  EXPECT_EQ(state_json(e.state(r.id))["boolean"], true);
+  // Before any transition the state's reason is null, not "".
+  AlarmRule other;
+  other.id = drum_deflection_id();
+  other.alarm = 2;
+  const AlarmEngine fresh({other});
+  EXPECT_TRUE(state_json(fresh.state(other.id))["reason"].is_null());
 }
 
 TEST(AlarmPayloads, InvalidUtf8AndNonFiniteNumbersNeverThrow) {
