@@ -123,9 +123,15 @@ void AlarmEngine::refresh_message(Entry& e) {
   } else {
     const char* cmp = r.direction == LimitDirection::kHigh ? " >= " : " <= ";
     const Severity level = tr.condition;
-    if (level != Severity::kNone) {
+    const double th = r.threshold(level).value_or(0);
+    const bool reached = r.direction == LimitDirection::kHigh ? *st.value >= th : *st.value <= th;
+    if (level != Severity::kNone && reached) {
       st.message = name + ": " + with_unit(*st.value, r.unit) + cmp + severity_name(level) +
-                   " limit " + with_unit(r.threshold(level).value_or(0), r.unit);
+                   " limit " + with_unit(th, r.unit);
+    } else if (level != Severity::kNone) {
+      // Held by the deadband: the value no longer reaches the limit, and the message says so.
+      st.message = name + ": " + with_unit(*st.value, r.unit) + ", inside the " + with_unit(r.deadband, r.unit) +
+                   " deadband of the " + severity_name(level) + " limit " + with_unit(th, r.unit);
     } else {
       const Severity low = r.lowest_severity();
       st.message = name + ": " + with_unit(*st.value, r.unit) + ", " + severity_name(low) +

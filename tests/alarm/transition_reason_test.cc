@@ -86,6 +86,9 @@ TEST(TransitionReason, EscalationAtTheEndOfTheOnDelayNamesTheValueThatDecided) {
   EXPECT_TRUE(contains(t.reason, "now " + g4(held) + " %")) << t.reason;
   EXPECT_TRUE(contains(t.reason, "inside the " + g4(r.deadband) + " % deadband")) << t.reason;
   EXPECT_FALSE(t.boolean);
+  // The message does not claim the value reaches the limit it no longer reaches.
+  EXPECT_EQ(t.message.find(">="), std::string::npos) << t.message;
+  EXPECT_TRUE(contains(t.message, "inside the " + g4(r.deadband) + " % deadband")) << t.message;
 
   // The retained state carries the same decision.
   const AlarmState& s = e.state(r.id);
