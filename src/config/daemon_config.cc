@@ -271,6 +271,10 @@ void read_prediction(ObjectReader& top, MonitorConfig& c) {
   pc.damping_ratio = p.number_or("damping_ratio", pc.damping_ratio, Range::any());
   pc.stale_after_s = p.number_or("stale_after_s", pc.stale_after_s, Range::any());
   pc.min_harmonic_mm = p.number_or("min_harmonic_mm", pc.min_harmonic_mm, Range::any());
+  pc.trip_profiles = p.integer("trip_profiles", 1, 16, false).value_or(pc.trip_profiles);
+  pc.advisory_interval_s = p.number_or("advisory_interval_s", pc.advisory_interval_s, Range::any());
+  pc.advisory_creep_speed_m_per_s = p.number_or("advisory_creep_speed_m_per_s", pc.advisory_creep_speed_m_per_s, Range::any());
+  pc.advisory_max_speed_m_per_s = p.number_or("advisory_max_speed_m_per_s", pc.advisory_max_speed_m_per_s, Range::any());
   p.finish();
   add_option_problems(pc.problems(), p.path(), {{"mode_count", "modes"}}, top.problems());
 }
@@ -407,6 +411,13 @@ OptionProblems PredictionConfig::problems() const {
     out.push_back({"damping_ratio", "expected a number >= 0 and < 1, found " + std::to_string(damping_ratio)});
   check_range(out, "stale_after_s", stale_after_s, 0, 1e308, true);
   check_range(out, "min_harmonic_mm", min_harmonic_mm, 0, 1e308);
+  if (trip_profiles < 1 || trip_profiles > 16) out.push_back({"trip_profiles", "expected an integer in [1, 16]"});
+  // 0 turns the advisory off; otherwise no more often than the predictions can run.
+  if (advisory_interval_s != 0) check_range(out, "advisory_interval_s", advisory_interval_s, 1, 86400 * 7);
+  check_range(out, "advisory_creep_speed_m_per_s", advisory_creep_speed_m_per_s, 0, 30, true);
+  check_range(out, "advisory_max_speed_m_per_s", advisory_max_speed_m_per_s, 0, 30);
+  if (advisory_max_speed_m_per_s > 0 && advisory_max_speed_m_per_s < advisory_creep_speed_m_per_s)
+    out.push_back({"advisory_max_speed_m_per_s", "must not be below advisory_creep_speed_m_per_s"});
   return out;
 }
 

@@ -208,6 +208,8 @@ const Estimates& EstimatorSet::refresh(double now_s, const ingest::Ingestor& ing
   std::vector<estimate::Trip> fallback_trips = fallback_.take_completed_trips();
   if (trips_.phase(now_s) == estimate::TripPhase::kUnknown && e.completed_trips.empty())
     e.completed_trips = std::move(fallback_trips);
+  e.trip_phase = trips_.phase(now_s);
+  e.trip_in_progress = trips_.current();
 
   e.health = ingestor.health(config_.health, now_s);
   e.pressures_ok = true;

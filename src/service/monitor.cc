@@ -205,11 +205,18 @@ void Monitor::apply_prediction(const PredictionResult& result, double now_s, std
     p.dominant_hz = c.dominant_hz;
     p.f1_hz_at_max = c.f1_hz_at_max;
     p.runs = c.runs;
-    if (request) {
+    if (c.ok) p.phase_of_max = model::phase_name(c.phase_of_max);
+    if (request && request->sequence == result.sequence) {
       for (const auto& in : request->catenaries) {
         if (in.catenary != c.catenary) continue;
         p.imbalance_min = in.imbalance_min;
         p.imbalance_max = in.imbalance_max;
+      }
+      const std::vector<PredictionTrip> trips = prediction_trips(*request);
+      if (c.ok && size_t(c.trip_index) < trips.size()) {
+        const PredictionTrip& t = trips[size_t(c.trip_index)];
+        p.trip = wire::PredictedTripPayload{c.trip_index, int(trips.size()), to_string(t.source), t.name,
+                                            t.trip, t.load, t.payload_kg};
       }
     }
     publish(Kind::kPrediction, wire::prediction_path(c.catenary), wire::prediction_json(p, now_s), out);
@@ -218,6 +225,18 @@ void Monitor::apply_prediction(const PredictionResult& result, double now_s, std
     const double sum = (result.catenaries[i].max_amplitude_m + result.catenaries[i + 1].max_amplitude_m) * 1e3;
     publish(Kind::kPrediction, wire::collision_prediction_path(int(i) + 1),
             wire::collision_prediction_json(sum, spacing_mm, now_s), out);
+  }
+  if (result.advisory && request && request->advisory) {
+    const AdvisoryRequest& a = *request->advisory;
+    wire::AdvisoryPayload p;
+    p.sequence = result.sequence;
+    p.state_t_s = result.t_s;
+    p.present_speed_m_per_s = a.present_speed_m_per_s;
+    p.clear_spacing_mm = spacing_mm;
+    p.collision_warning_pct = a.collision_warning_fraction * 100;
+    p.amplitude_warning_mm = a.amplitude_warning_m * 1e3;
+    for (const auto& in : request->catenaries) p.catenaries.push_back(in.catenary);
+    publish(Kind::kPrediction, std::string(wire::kAdvisoryPath), wire::advisory_json(p, *result.advisory, now_s), out);
   }
 }
 

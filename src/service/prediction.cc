@@ -76,9 +76,45 @@ BandWorst newmark_band(const PredictionRequest& r, const PredictionTrip& t, cons
 
 }  // namespace
 
+const char* to_string(TripProfileSource source) {
+  switch (source) {
+    case TripProfileSource::kStandard: return "standard";
+    case TripProfileSource::kObserved: return "observed";
+    case TripProfileSource::kCurrent: return "current";
+  }
+  return "standard";
+}
+
+model::EnvelopeRequest advisory_envelope_request(const PredictionRequest& r) {
+  const AdvisoryRequest& a = *r.advisory;
+  model::EnvelopeRequest e;
+  e.hoist = r.hoist;
+  e.clear_spacing_m = a.clear_spacing_m;
+  e.distance_m = a.shape.distance_m;
+  e.acceleration_m_per_s2 = a.shape.acceleration_m_per_s2;
+  e.deceleration_m_per_s2 = a.shape.deceleration_m_per_s2;
+  e.direction = a.shape.direction;
+  e.creep_speed_m_per_s = a.creep_speed_m_per_s;
+  e.max_speed_m_per_s = a.max_speed_m_per_s;
+  e.speed_step_m_per_s = a.speed_step_m_per_s;
+  e.drum = model::GrooveExcitation(r.drum);
+  for (const CatenaryPredictionInput& c : r.catenaries)
+    e.catenaries.push_back({c.catenary, std::min(c.imbalance_min, c.imbalance_max),
+                            std::max(c.imbalance_min, c.imbalance_max), model::GrooveExcitation(c.sheave)});
+  e.collision_warning_fraction = a.collision_warning_fraction;
+  e.amplitude_warning_m = a.amplitude_warning_m;
+  e.band_points = r.band_points;
+  e.advisory_speed_m_per_s = a.present_speed_m_per_s;
+  e.advisory_b_from = a.b_from;
+  e.advisory_b_to = a.b_to;
+  e.advisory_b_step = a.b_step;
+  e.settings = fast_settings(r);
+  return e;
+}
+
 std::vector<PredictionTrip> prediction_trips(const PredictionRequest& r) {
   if (!r.trips.empty()) return r.trips;
-  return {PredictionTrip{r.trip, r.payload_kg, ""}};
+  return {PredictionTrip{r.trip, r.payload_kg, "", TripProfileSource::kStandard, std::nullopt}};
 }
 
 std::vector<double> band_samples(const PredictionRequest& r, const CatenaryPredictionInput& cat, size_t trip_index) {
@@ -173,6 +209,9 @@ PredictionResult predict(const PredictionRequest& r) {
     }
     result.catenaries.push_back(out);
   }
+  // The advisory reuses the model's envelope (model/speed_envelope.h): the same fast trip
+  // over every cruise speed of the grid and both loads.
+  if (r.advisory) result.advisory = model::speed_envelope(advisory_envelope_request(r));
   return result;
 }
 

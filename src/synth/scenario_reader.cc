@@ -78,6 +78,10 @@ void read_expect(ObjectReader& top, Scenario& s, json::Problems& problems) {
     // array here would overflow the stack (found by tests/fuzz/fuzz_scenario_reader).
     if (strings) copy[key] = *list;
   }
+  // The largest amplitude any prediction/catenary-<k> may state (mm): a check of the model
+  // on the log, beside the alarms.
+  if (auto mm = e.number("max_predicted_amplitude_mm", Range::positive(), false))
+    copy["max_predicted_amplitude_mm"] = *mm;
   e.finish();
   s.expect_json = copy.dump();
 }

@@ -5,6 +5,7 @@
 
 #include "catenary/model/natural_frequencies.h"
 #include "catenary/model/resonance.h"
+#include "catenary/model/resonance_curve.h"
 #include "catenary/model/speed_profile.h"
 #include "catenary/model/tension.h"
 #include "catenary/web/resonance_view.h"
@@ -33,41 +34,62 @@ std::vector<double> curve_b_values(const AmplitudeCurveInput& in, double lo, dou
   return b;
 }
 
+// The model's resonance curve (model/resonance_curve.h: the fast trip per b), the same
+// function catenary-sim curve and the history run, so that the page shows their curve. A b at
+// which the cruise reaches the critical speed has no linear response: that point alone is
+// marked, the others are computed.
 AmplitudeCurve amplitude_curve(const AmplitudeCurveInput& in) {
   AmplitudeCurve out;
   out.ok = true;
-  model::SimulationSettings st = in.settings;
-  st.record_series = false;
   const double p_a = model::cruise_mean_tension_n(in.hoist, in.trip, in.payload_kg);
   const double rho = in.hoist.main_rope_density_kg_per_m;
-  const double c = in.trip.cruise_speed_m_per_s;
-  model::CatenaryCase cc;
-  cc.hoist = in.hoist;
-  cc.trip = in.trip;
-  cc.speed = model::SpeedProfile::trapezoidal(in.trip);
-  cc.payload_kg = in.payload_kg;
-  cc.drum = model::GrooveExcitation(in.drum);
-  cc.sheave = model::GrooveExcitation(in.sheave);
-  for (double b : in.b) {
+  const double c = model::top_speed_m_per_s(in.trip);
+  model::CurveRequest r;
+  r.hoist = in.hoist;
+  r.trip = in.trip;
+  r.payload_kg = in.payload_kg;
+  r.drum = model::GrooveExcitation(in.drum);
+  r.sheave = model::GrooveExcitation(in.sheave);
+  r.settings.mode_count = in.settings.mode_count;
+  r.settings.damping_ratio = in.settings.damping_ratio;
+  r.settings.output_position = in.settings.output_position;
+  r.settings.newmark_time_step_s = in.settings.time_step_s;
+  std::vector<size_t> computed;  // indices into in.b of the points below the critical speed
+  for (size_t i = 0; i < in.b.size(); ++i) {
     AmplitudePoint p;
-    p.b = b;
-    p.f1_hz = model::exact_natural_frequency_hz(1, b * p_a, c, rho, in.hoist.catenary_length_m);
-    if (!(b * p_a > rho * c * c)) {
-      // The linear model holds only below the critical speed c^2 < P/rho.
+    p.b = in.b[i];
+    p.f1_hz = model::exact_natural_frequency_hz(1, p.b * p_a, c, rho, in.hoist.catenary_length_m);
+    // The linear model holds only below the critical speed c^2 < P/rho.
+    if (!(p.b * p_a > rho * c * c)) {
       p.message = "the cruise speed reaches the critical speed sqrt(P/rho)";
     } else {
-      cc.imbalance = b;
-      const model::SimulationResult s = model::simulate_trip(cc, st);
-      ++out.runs;
-      p.ok = s.ok;
-      p.message = s.message;
-      p.max_amplitude_mm = s.max_abs_displacement_m * 1e3;
-    }
-    if (!p.ok && out.ok) {
-      out.ok = false;
-      out.message = "at b = " + std::to_string(b) + ": " + p.message;
+      r.imbalances.push_back(p.b);
+      computed.push_back(i);
     }
     out.points.push_back(std::move(p));
+  }
+  if (!r.imbalances.empty()) {
+    const model::ResonanceCurve curve = model::resonance_curve(r);
+    if (!curve.ok) {
+      out.ok = false;
+      out.message = curve.message;
+      for (size_t i : computed) out.points[i].message = curve.message;
+      return out;
+    }
+    out.runs = int(curve.points.size());
+    for (size_t j = 0; j < computed.size(); ++j) {
+      AmplitudePoint& p = out.points[computed[j]];
+      p.ok = true;
+      p.max_amplitude_mm = curve.points[j].max_amplitude_m * 1e3;
+      p.f1_hz = curve.points[j].f1_hz;
+    }
+  }
+  for (const AmplitudePoint& p : out.points) {
+    if (!p.ok) {
+      out.ok = false;
+      out.message = "at b = " + std::to_string(p.b) + ": " + p.message;
+      break;
+    }
   }
   return out;
 }

@@ -18,5 +18,5 @@ add_library(catenary::wire ALIAS catenary_wire)
 target_include_directories(catenary_wire PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
 target_link_libraries(catenary_wire
-  PUBLIC catenary::ingest catenary::estimate catenary::alarm catenary::json nlohmann_json::nlohmann_json
+  PUBLIC catenary::ingest catenary::estimate catenary::alarm catenary::model catenary::json nlohmann_json::nlohmann_json
   PRIVATE fmt::fmt catenary_warnings)

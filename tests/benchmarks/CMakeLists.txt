@@ -10,3 +10,6 @@ catenary_benchmark(bench_model SOURCES bench_model.cc LIBS catenary::model)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench_estimators.cc)
   catenary_benchmark(bench_estimators SOURCES bench_estimators.cc LIBS catenary::estimate)
 endif()
+# A bundled scenario's log through the whole pipeline (service::replay_log) against decoding it.
+catenary_benchmark(bench_replay SOURCES bench_replay.cc LIBS catenary::service catenary::synth nlohmann_json::nlohmann_json)
+target_compile_definitions(bench_replay PRIVATE CATENARY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

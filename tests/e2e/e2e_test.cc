@@ -357,8 +357,8 @@ TEST_P(BundledScenarioThroughBroker, RaisesTheSameAlarmsAsDirectReplayAndAsItsRe
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenarios, BundledScenarioThroughBroker,
-                         ::testing::Values("paper-fault", "equalizer-replaced", "repaired", "repaired-loaded",
-                                           "sensor-faults"),
+                         ::testing::Values("paper-fault", "paper-fault-slow", "equalizer-replaced", "repaired",
+                                           "repaired-loaded", "sensor-faults"),
                          [](const ::testing::TestParamInfo<std::string>& i) {
                            std::string n = i.param;
                            std::replace(n.begin(), n.end(), '-', '_');

@@ -114,5 +114,117 @@ TEST(PredictionScheduler, NothingRunsWithoutAValidTensionOrGrooves) {
   EXPECT_FALSE(s.last_submit_s());
 }
 
+// A completed trip as the trip detector reports it: ramps of accel m/s^2, cruise at c.
+estimate::Trip seen_trip(double t_end_s, double c_m_per_s, double accel, double distance_m, model::TripDirection d) {
+  estimate::Trip t;
+  t.end_t_s = t_end_s;
+  t.start_t_s = t_end_s - distance_m / c_m_per_s - c_m_per_s / accel;
+  t.cruise_start_t_s = t.start_t_s + c_m_per_s / accel;
+  t.cruise_end_t_s = t_end_s - c_m_per_s / accel;
+  t.direction = d;
+  t.cruise_speed_m_per_s = t.peak_speed_m_per_s = c_m_per_s;
+  t.accel_m_per_s2 = t.decel_m_per_s2 = accel;
+  t.distance_m = distance_m;
+  return t;
+}
+
+TEST(PredictionScheduler, PredictsTheStandardTripUntilATripIsSeen) {
+  const config::MonitorConfig c = testing::paper_monitor_config();
+  RecordingPredictor predictor;
+  PredictionScheduler s(c, predictor);
+  ASSERT_TRUE(s.schedule(valid_estimates(c, 0.95, 1.02), kT0));
+  const PredictionRequest& r = predictor.submitted.at(0);
+  ASSERT_EQ(r.trips.size(), 1u);
+  EXPECT_EQ(r.trips[0].source, TripProfileSource::kStandard);
+  EXPECT_EQ(r.trips[0].trip.cruise_speed_m_per_s, c.hoist.standard_trip.cruise_speed_m_per_s);
+  EXPECT_EQ(r.trips[0].name, "standard");
+}
+
+// The trips run replace the standard one: distinct profiles only, newest first, at most
+// trip_profiles trips back, each with the load state at its end; and a new set of trips
+// makes the model rerun at once (after min_interval_s), so that slowing down is seen.
+void check_follows_the_trips_run(const config::MonitorConfig& c) {
+  RecordingPredictor predictor;
+  PredictionScheduler s(c, predictor);
+  const double full = c.hoist.standard_trip.cruise_speed_m_per_s, slow = 0.6 * full;
+  const double d = c.hoist.standard_trip.distance_m;
+  Estimates e = valid_estimates(c, 0.95, 1.02);
+  e.load.valid = true;
+  e.load.load = model::Load::kFull;
+  e.completed_trips = {seen_trip(kT0 - 100, full, 0.7, d, model::TripDirection::kDescending)};
+  ASSERT_TRUE(s.schedule(e, kT0));
+  {
+    const PredictionRequest& r = predictor.submitted.back();
+    ASSERT_EQ(r.trips.size(), 1u);
+    EXPECT_EQ(r.trips[0].source, TripProfileSource::kObserved);
+    EXPECT_DOUBLE_EQ(r.trips[0].trip.cruise_speed_m_per_s, full);
+    EXPECT_DOUBLE_EQ(r.trips[0].trip.acceleration_m_per_s2, 0.7);
+    EXPECT_EQ(r.trips[0].load, model::Load::kFull);
+    EXPECT_DOUBLE_EQ(r.trips[0].payload_kg, c.hoist.parameters.payload_mass_kg);
+  }
+  predictor.finish();
+  s.take();
+  // The driver slows down: one trip at 60 % and one that the sensors cannot tell from it.
+  e.completed_trips = {seen_trip(kT0 + 50, slow, 0.7, d, model::TripDirection::kAscending),
+                       seen_trip(kT0 + 100, slow + 0.02, 0.7, d, model::TripDirection::kAscending)};
+  ASSERT_TRUE(s.schedule(e, kT0 + c.prediction.min_interval_s + 1));
+  {
+    const PredictionRequest& r = predictor.submitted.back();
+    ASSERT_EQ(r.trips.size(), 2u);  // the two slow ones are one profile
+    EXPECT_NEAR(r.trips[0].trip.cruise_speed_m_per_s, slow + 0.02, 1e-12);  // newest first
+    EXPECT_EQ(r.trips[0].trip.direction, model::TripDirection::kAscending);
+    EXPECT_DOUBLE_EQ(r.trips[1].trip.cruise_speed_m_per_s, full);
+  }
+  predictor.finish();
+  s.take();
+  // After trip_profiles slow trips the full-speed one is no longer predicted.
+  e.completed_trips.clear();
+  for (int i = 0; i < c.prediction.trip_profiles; ++i)
+    e.completed_trips.push_back(seen_trip(kT0 + 200 + i, slow, 0.7, d, model::TripDirection::kAscending));
+  ASSERT_TRUE(s.schedule(e, kT0 + 2 * c.prediction.min_interval_s + 2));
+  const PredictionRequest& r = predictor.submitted.back();
+  ASSERT_EQ(r.trips.size(), 1u);
+  EXPECT_DOUBLE_EQ(r.trips[0].trip.cruise_speed_m_per_s, slow);
+}
+
+TEST(PredictionScheduler, FollowsTheTripsActuallyRun) { check_follows_the_trips_run(testing::paper_monitor_config()); }
+TEST(PredictionScheduler, FollowsTheTripsActuallyRunOnASecondHoist) {
+  check_follows_the_trips_run(testing::second_hoist_monitor_config());
+}
+
+TEST(PredictionScheduler, AsksForTheAdvisoryAtItsIntervalWithTheAlarmsWarnings) {
+  const config::MonitorConfig c = testing::second_hoist_monitor_config();
+  RecordingPredictor predictor;
+  PredictionScheduler s(c, predictor);
+  Estimates e = valid_estimates(c, 0.95, 1.02);
+  e.completed_trips = {seen_trip(kT0 - 100, 7.0, 0.6, 800, model::TripDirection::kDescending)};
+  ASSERT_TRUE(s.schedule(e, kT0));
+  const PredictionRequest& r = predictor.submitted.back();
+  ASSERT_TRUE(r.advisory);
+  EXPECT_DOUBLE_EQ(r.advisory->present_speed_m_per_s, 7.0);
+  EXPECT_DOUBLE_EQ(r.advisory->shape.distance_m, 800);
+  EXPECT_DOUBLE_EQ(r.advisory->max_speed_m_per_s, c.hoist.standard_trip.cruise_speed_m_per_s);  // 12 > 7
+  EXPECT_DOUBLE_EQ(r.advisory->creep_speed_m_per_s, c.prediction.advisory_creep_speed_m_per_s);
+  EXPECT_DOUBLE_EQ(r.advisory->clear_spacing_m, c.hoist.clear_spacing_m);
+  for (const auto& rule : c.rules) {
+    if (rule.id.type == alarm::AlarmType::kCollision) {
+      EXPECT_DOUBLE_EQ(r.advisory->collision_warning_fraction * 100, *rule.warning);
+    }
+    if (rule.id.type == alarm::AlarmType::kAmplitude) {
+      EXPECT_DOUBLE_EQ(r.advisory->amplitude_warning_m * 1e3, *rule.warning);
+    }
+  }
+  predictor.finish();
+  s.take();
+  // The next prediction (after its interval) comes without one until advisory_interval_s.
+  e.completed_trips.clear();
+  ASSERT_TRUE(s.schedule(e, kT0 + c.prediction.interval_s));
+  EXPECT_FALSE(predictor.submitted.back().advisory);
+  predictor.finish();
+  s.take();
+  ASSERT_TRUE(s.schedule(e, kT0 + std::max(c.prediction.advisory_interval_s, 2 * c.prediction.interval_s)));
+  EXPECT_TRUE(predictor.submitted.back().advisory);
+}
+
 }  // namespace
 }  // namespace catenary::service

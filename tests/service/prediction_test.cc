@@ -118,7 +118,8 @@ TEST(Prediction, SeveralTripsReportTheWorstProfile) {
   PredictionRequest r = paper_request(0.82, 1.0);
   model::TripProfile slow = r.trip;
   slow.cruise_speed_m_per_s = 7.0;
-  r.trips = {{r.trip, 0.0, "standard empty"}, {slow, r.hoist.payload_mass_kg, "slow full"}};
+  r.trips = {{r.trip, 0.0, "standard empty", TripProfileSource::kStandard, model::Load::kEmpty},
+             {slow, r.hoist.payload_mass_kg, "slow full", TripProfileSource::kObserved, model::Load::kFull}};
   const PredictionResult both = predict(r);
   ASSERT_TRUE(both.ok) << both.message;
   double single[2];

@@ -32,6 +32,12 @@ struct PredictionConfig {
   double damping_ratio = 0.0;           // modal zeta (0 reproduces the paper)
   double stale_after_s = 300;           // the `model/prediction` alarm past this age
   double min_harmonic_mm = 0.05;        // harmonics below this are left out of the model
+  int trip_profiles = 4;                // the last this many trips seen are predicted (distinct ones)
+  // The advisory (estimate/advisory): computed with a prediction at most this often (0: never),
+  // over cruise speeds from creep to max (0: the standard trip's or the fastest trip seen).
+  double advisory_interval_s = 300;
+  double advisory_creep_speed_m_per_s = 0.5;
+  double advisory_max_speed_m_per_s = 0;
 
   OptionProblems problems() const;
 };

@@ -61,6 +61,9 @@ struct Estimates {
   // Trips that ended since the previous refresh (from the speed or position stream; from the
   // fallback only while those are silent).
   std::vector<estimate::Trip> completed_trips;
+  // The speed (or position) stream's trip in progress and its live phase.
+  estimate::TripPhase trip_phase = estimate::TripPhase::kUnknown;
+  std::optional<estimate::TripInProgress> trip_in_progress;
   // Samples the estimators refused (off-rate blocks, non-increasing times), since the start.
   std::uint64_t refused_samples = 0;
   std::string last_refusal;                         // the latest reason, with its channel

@@ -14,6 +14,7 @@
 #include "catenary/model/fast_trip.h"
 #include "catenary/model/hoist.h"
 #include "catenary/model/simulation.h"
+#include "catenary/model/speed_envelope.h"
 
 namespace catenary::service {
 
@@ -23,11 +24,34 @@ struct CatenaryPredictionInput {
   std::vector<model::Harmonic> sheave;     // head sheave k's groove harmonics (SI)
 };
 
+// Where a predicted trip profile came from.
+enum class TripProfileSource {
+  kStandard,  // the hoist file's standard trip (no trip seen yet)
+  kObserved,  // a trip the trip detector saw on the speed (or position) stream
+  kCurrent,   // the trip in progress, at its cruise so far (the standard trip's shape otherwise)
+};
+const char* to_string(TripProfileSource source);  // "standard", "observed", "current"
+
 // One trip profile to predict: the profile and its load.
 struct PredictionTrip {
   model::TripProfile trip;
   double payload_kg = 0;
   std::string name;                        // free text, reported back ("" allowed)
+  TripProfileSource source = TripProfileSource::kStandard;
+  std::optional<model::Load> load;         // the load state it ran with, when known
+};
+
+// The advisory to compute with a prediction (docs/interface.md, "estimate/advisory"): the
+// speed envelope (model/speed_envelope.h) of the request's bands and harmonics, for every
+// cruise speed from creep to max in steps, both loads, over the trip shape given.
+struct AdvisoryRequest {
+  model::TripProfile shape;                // distance, ramps, direction (its speed is ignored)
+  double creep_speed_m_per_s = 0.5, max_speed_m_per_s = 0, speed_step_m_per_s = 0.1;
+  double present_speed_m_per_s = 0;        // the per-rope safe b is for this cruise speed
+  double clear_spacing_m = 0;
+  double collision_warning_fraction = 0.6; // a pair's sum against this share of the spacing
+  double amplitude_warning_m = 0.04;       // each catenary against this
+  double b_from = 0.7, b_to = 1.3, b_step = 0.01;  // the grid of the per-rope safe b
 };
 
 struct PredictionRequest {
@@ -44,6 +68,7 @@ struct PredictionRequest {
   model::SimulationSettings settings;      // N, damping, output position (dt: Newmark ramps only)
   int band_points = 7;                     // b values across each band, plus resonant ones
   model::RampMethod ramps = model::RampMethod::kModal;
+  std::optional<AdvisoryRequest> advisory; // compute the advisory too (costs ~0.5 s, paper's hoist)
 };
 
 struct CatenaryPrediction {
@@ -71,7 +96,12 @@ struct PredictionResult {
   bool ok = false;                         // every catenary ok
   std::string message;
   std::vector<CatenaryPrediction> catenaries;
+  std::optional<model::SpeedEnvelope> advisory;  // when the request asked for it
 };
+
+// The model's envelope request for a prediction request's advisory (its bands, harmonics
+// and settings). Requires request.advisory.
+model::EnvelopeRequest advisory_envelope_request(const PredictionRequest& request);
 
 // The trips a request predicts: its list, or the single trip and payload.
 std::vector<PredictionTrip> prediction_trips(const PredictionRequest& request);

@@ -1,11 +1,17 @@
 // When the model runs, and on what: builds a prediction request from the estimates (the live
-// b band of every rope, the groove harmonics, the load), submits it to the predictor after
-// the interval or earlier when the state it depends on has moved, and keeps the latest
-// result. No clock of its own: the time is an argument.
+// b band of every rope, the groove harmonics, the load, the trips actually run), submits it
+// to the predictor after the interval or earlier when the state it depends on has moved, and
+// keeps the latest result. The trips predicted are the distinct profiles of the last
+// prediction.trip_profiles trips the trip detector completed (each with the load state at
+// its end); the hoist's standard trip only while none has been seen. Every
+// prediction.advisory_interval_s a request also asks for the advisory (the speed envelope).
+// No clock of its own: the time is an argument.
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <optional>
+#include <vector>
 
 #include "catenary/config/monitor_config.h"
 #include "catenary/service/estimator_set.h"
@@ -31,9 +37,14 @@ class PredictionScheduler {
   // The request the latest submission carried (its bands, for the published prediction).
   const PredictionRequest* last_request() const { return last_request_ ? &*last_request_ : nullptr; }
   std::optional<double> last_submit_s() const { return last_submit_s_; }
+  // The trip profiles the next request predicts, newest first (the standard trip when no
+  // trip has been seen).
+  std::vector<PredictionTrip> trips() const;
 
  private:
+  void observe(const Estimates& estimates);
   PredictionRequest request_for(const Estimates& estimates, double now_s) const;
+  AdvisoryRequest advisory_for() const;
   bool moved_since_last(const PredictionRequest& request) const;
 
   const config::MonitorConfig& config_;
@@ -41,6 +52,11 @@ class PredictionScheduler {
   std::optional<PredictionResult> latest_;
   std::optional<PredictionRequest> last_request_;
   std::optional<double> last_submit_s_;
+  std::optional<double> last_advisory_s_;
+  std::optional<model::Load> live_load_;    // the load estimator's, at the last refresh
+  std::deque<PredictionTrip> observed_;
+  std::optional<PredictionTrip> current_;  // the trip in progress, at its top speed so far
+  bool waiting_for_cruise_ = false;        // a trip in progress has not reached its top yet    // the last trip_profiles trips seen, newest first
   std::uint64_t next_sequence_ = 1;
 };
 

@@ -1,7 +1,7 @@
 // The predicted amplitude against b of one catenary (the paper's Figs. 9(a) and 10): per b,
 // the maximum midspan amplitude over the standard trip and the exact f1 at cruise. Pure
-// computation (model only). amplitude_curve() is the one place to swap for the fast curve
-// function of the model once it exists; today it runs the Galerkin + Newmark trip per b.
+// computation (model only): amplitude_curve() is model::resonance_curve (the fast trip per
+// b, model/resonance_curve.h), the curve catenary-sim curve and the history use too.
 #pragma once
 
 #include <string>
@@ -19,7 +19,8 @@ struct AmplitudeCurveInput {
   double payload_kg = 0;                   // m_m of the live (or standard) load
   std::vector<model::Harmonic> sheave;     // head sheave k's groove harmonics (SI)
   std::vector<model::Harmonic> drum;       // the drum's (SI)
-  model::SimulationSettings settings;      // N, dt, damping (the daemon's prediction settings)
+  model::SimulationSettings settings;      // N, damping, x/L (the daemon's prediction settings;
+                                           // dt only where the fast trip falls back to Newmark)
   std::vector<double> b;                   // where to evaluate, ascending
 };
 
@@ -35,7 +36,7 @@ struct AmplitudeCurve {
   bool ok = false;                         // every point ok
   std::string message;
   std::vector<AmplitudePoint> points;
-  int runs = 0;                            // trips simulated
+  int runs = 0;                            // trips computed
 };
 
 AmplitudeCurve amplitude_curve(const AmplitudeCurveInput& in);

@@ -20,6 +20,7 @@ inline constexpr std::string_view kTripEventPath = "event/trip";
 inline constexpr std::string_view kRotationPath = "estimate/rotation";
 inline constexpr std::string_view kTensionPath = "estimate/tension";
 inline constexpr std::string_view kHealthPath = "estimate/health";
+inline constexpr std::string_view kAdvisoryPath = "estimate/advisory";
 // Commands come in below this path: cmd/<name>, e.g. cmd/alarm/ack.
 inline constexpr std::string_view kCommandPath = "cmd/";
 

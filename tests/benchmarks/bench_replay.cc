@@ -1,0 +1,120 @@
+// A recorded log replayed through the whole pipeline with predictions on (service::replay_log,
+// what `catenaryd --replay` runs): the bundled paper fault case (config/scenarios/
+// paper-fault.json, synthesised once, about 207 s of sensor data at the paper's rates) and the
+// same case at 6 m/s. `x_real_time` is the log's duration over the replay's time; the target
+// is >= 1000. Baseline measured in the same run: reading the same log's records and decoding
+// every payload as JSON (what any replay must do at least), so `vs_decode` says how much the
+// estimators, the alarms and the model add on top of that.
+#include <benchmark/benchmark.h>
+
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "catenary/config/daemon_config.h"
+#include "catenary/service/replay.h"
+#include "catenary/synth/generator.h"
+#include "catenary/synth/scenario_reader.h"
+#include "catenary/wire/recorded_log.h"
+
+namespace {
+
+using namespace catenary;
+
+const std::string kSource = CATENARY_SOURCE_DIR;
+
+struct Log {
+  std::string text;
+  double duration_s = 0;
+  size_t records = 0;
+};
+
+Log make_log(const std::string& scenario) {
+  std::string error;
+  const auto s = synth::load_scenario_file(kSource + "/config/scenarios/" + scenario + ".json", &error);
+  if (!s) throw std::runtime_error(error);
+  const synth::GenerateResult g = synth::generate(*s);
+  if (!g.ok) throw std::runtime_error(g.message);
+  std::ostringstream out;
+  for (const auto& r : g.records) wire::write_log_record(out, {r.receive_time_s, r.topic, r.payload, std::nullopt});
+  Log log;
+  log.text = out.str();
+  log.records = g.records.size();
+  log.duration_s = g.records.back().receive_time_s - g.records.front().receive_time_s;
+  return log;
+}
+
+const Log& log_of(int which) {
+  static const Log fault = make_log("paper-fault"), slow = make_log("paper-fault-slow");
+  return which == 0 ? fault : slow;
+}
+
+const config::MonitorConfig& monitor_config() {
+  static const config::MonitorConfig c = [] {
+    std::string error;
+    auto d = config::load_daemon_config(kSource + "/config/catenaryd.json", &error);
+    if (!d) throw std::runtime_error(error);
+    return d->monitor;
+  }();
+  return c;
+}
+
+void report(benchmark::State& state, const Log& log) {
+  state.counters["x_real_time"] =
+      benchmark::Counter(log.duration_s * double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["records"] = double(log.records);
+}
+
+// The baseline: each record read and its payload parsed, nothing else.
+void BM_BaselineDecodeLog(benchmark::State& state) {
+  const Log& log = log_of(int(state.range(0)));
+  for (auto _ : state) {
+    std::istringstream in(log.text);
+    wire::LogReader reader(in);
+    size_t n = 0;
+    for (wire::LogLine line = reader.next(); line.kind != wire::LogLine::Kind::kEnd; line = reader.next()) {
+      if (line.kind != wire::LogLine::Kind::kRecord) continue;
+      const auto j = nlohmann::json::parse(line.record.payload, nullptr, false);
+      n += j.is_object() ? j.size() : 0;
+    }
+    benchmark::DoNotOptimize(n);
+  }
+  report(state, log);
+}
+BENCHMARK(BM_BaselineDecodeLog)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// The whole pipeline, predictions (and the advisory) inline, as catenaryd --replay.
+void BM_ReplayLog(benchmark::State& state) {
+  const Log& log = log_of(int(state.range(0)));
+  size_t published = 0;
+  for (auto _ : state) {
+    std::istringstream in(log.text);
+    std::ostringstream out;
+    const service::ReplaySummary s = service::replay_log(monitor_config(), in, out);
+    published = s.published;
+    benchmark::DoNotOptimize(out.str().size());
+  }
+  report(state, log);
+  state.counters["published"] = double(published);
+}
+BENCHMARK(BM_ReplayLog)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// Without the advisory (prediction/advisory_interval_s 0): what the model's predictions alone cost.
+void BM_ReplayLogWithoutAdvisory(benchmark::State& state) {
+  const Log& log = log_of(int(state.range(0)));
+  config::MonitorConfig c = monitor_config();
+  c.prediction.advisory_interval_s = 0;
+  for (auto _ : state) {
+    std::istringstream in(log.text);
+    std::ostringstream out;
+    service::replay_log(c, in, out);
+    benchmark::DoNotOptimize(out.str().size());
+  }
+  report(state, log);
+}
+BENCHMARK(BM_ReplayLogWithoutAdvisory)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
