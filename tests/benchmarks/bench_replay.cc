@@ -7,7 +7,9 @@
 // estimators, the alarms and the model add on top of that.
 #include <benchmark/benchmark.h>
 
+#include <ostream>
 #include <sstream>
+#include <streambuf>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -60,6 +62,23 @@ const config::MonitorConfig& monitor_config() {
   return c;
 }
 
+// An output that only counts what is written, as catenaryd --replay's file would take it:
+// growing a string stream would measure reallocation and copies of the benchmark itself.
+class CountingBuffer : public std::streambuf {
+ public:
+  size_t count = 0;
+
+ protected:
+  int_type overflow(int_type c) override {
+    if (c != traits_type::eof()) ++count;
+    return c;
+  }
+  std::streamsize xsputn(const char*, std::streamsize n) override {
+    count += size_t(n);
+    return n;
+  }
+};
+
 void report(benchmark::State& state, const Log& log) {
   state.counters["x_real_time"] =
       benchmark::Counter(log.duration_s * double(state.iterations()), benchmark::Counter::kIsRate);
@@ -90,10 +109,11 @@ void BM_ReplayLog(benchmark::State& state) {
   size_t published = 0;
   for (auto _ : state) {
     std::istringstream in(log.text);
-    std::ostringstream out;
+    CountingBuffer sink;
+    std::ostream out(&sink);
     const service::ReplaySummary s = service::replay_log(monitor_config(), in, out);
     published = s.published;
-    benchmark::DoNotOptimize(out.str().size());
+    benchmark::DoNotOptimize(sink.count);
   }
   report(state, log);
   state.counters["published"] = double(published);
@@ -107,9 +127,10 @@ void BM_ReplayLogWithoutAdvisory(benchmark::State& state) {
   c.prediction.advisory_interval_s = 0;
   for (auto _ : state) {
     std::istringstream in(log.text);
-    std::ostringstream out;
+    CountingBuffer sink;
+    std::ostream out(&sink);
     service::replay_log(c, in, out);
-    benchmark::DoNotOptimize(out.str().size());
+    benchmark::DoNotOptimize(sink.count);
   }
   report(state, log);
 }
