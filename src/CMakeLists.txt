@@ -37,6 +37,7 @@ add_library(catenary_config config/daemon_config.cc config/hoist_file.cc)
 add_library(catenary::config ALIAS catenary_config)
 target_link_libraries(catenary_config
   PUBLIC catenary::model catenary::json catenary::estimate catenary::ingest catenary::wire catenary::alarm
+         catenary::sparkplug
   PRIVATE catenary_warnings)
 
 # Further areas, each with its own CMakeLists.txt.

@@ -149,7 +149,10 @@ void read_broker(ObjectReader& top, const std::filesystem::path& base, const Hoi
   b.finish();
 }
 
-void read_channels(ObjectReader& top, MonitorConfig& c) {
+// Channels whose entry names a Sparkplug metric ("sparkplug": {...}) are returned in
+// `sparkplug_sources`, with where each was read in `sparkplug_paths`.
+void read_channels(ObjectReader& top, MonitorConfig& c, std::vector<sparkplug::ChannelSource>& sparkplug_sources,
+                   std::vector<std::string>& sparkplug_paths) {
   c.topics.prefix = c.topic_prefix;
   c.topics.rope_count = c.hoist.rope_count();
   ObjectReader inputs = top.object("inputs", false);
@@ -180,6 +183,13 @@ void read_channels(ObjectReader& top, MonitorConfig& c) {
     o.topic_absolute = ch.boolean("absolute", false).value_or(false);
     o.scale = ch.number_or("scale", 1.0, Range::any());
     o.offset = ch.number_or("offset", 0.0, Range::any());
+    if (const nlohmann::json* spb = ch.value("sparkplug"); spb && found) {
+      if (auto source = sparkplug::read_channel_source(*spb, ch.key_path("sparkplug"), o.channel, o.scale, o.offset,
+                                                       top.problems())) {
+        sparkplug_sources.push_back(*source);
+        sparkplug_paths.push_back(ch.key_path("sparkplug"));
+      }
+    }
     ch.finish();
     if (found) c.topics.overrides.push_back(o);
   }
@@ -357,7 +367,9 @@ std::optional<DaemonConfig> read_daemon_config(const nlohmann::json& doc, const 
       m.topic_prefix.back() == '/')
     problems.add("/topic_prefix", "expected a topic without wildcards or a trailing '/', found \"" + m.topic_prefix + "\"");
   read_broker(top, base, m.hoist, c.broker);
-  read_channels(top, m);
+  std::vector<sparkplug::ChannelSource> sparkplug_sources;
+  std::vector<std::string> sparkplug_paths;
+  read_channels(top, m, sparkplug_sources, sparkplug_paths);
   read_cylinders(top, m);
   read_estimation(top, m);
   read_prediction(top, m);
@@ -365,6 +377,8 @@ std::optional<DaemonConfig> read_daemon_config(const nlohmann::json& doc, const 
   c.state_dir = resolve(base, top.string("state_dir", false).value_or("/var/lib/catenaryd"));
   c.log_level = top.choice("log_level", {"trace", "debug", "info", "warn", "error"}, false).value_or("info");
   m.event_clock = top.choice("clock", {"wall", "event"}, false).value_or("wall") == "event";
+  c.sparkplug = sparkplug::read_options(top.value("sparkplug"), "/sparkplug", m.hoist.site, m.hoist.hoist,
+                                        std::move(sparkplug_sources), sparkplug_paths, problems);
   top.value("web");  // catenary-web's section (docs/web.md): read by catenary-web, tolerated here
   top.finish();
 

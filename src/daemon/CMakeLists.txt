@@ -17,11 +17,13 @@ add_library(catenary_daemon
   journal_log.cc
   reload.cc
   signals.cc
+  sparkplug_output.cc
   status.cc)
 add_library(catenary::daemon ALIAS catenary_daemon)
 target_include_directories(catenary_daemon PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
 target_link_libraries(catenary_daemon
   PUBLIC catenary::service catenary::config catenary::broker_options catenary::mqtt catenary::alarm_store
+         catenary::sparkplug
          spdlog::spdlog Threads::Threads
   PRIVATE PkgConfig::SYSTEMD catenary_warnings)
 target_compile_definitions(catenary_daemon PRIVATE CATENARY_VERSION="${CATENARY_VERSION}")

@@ -53,6 +53,7 @@ std::unique_ptr<Daemon> Daemon::create(const std::string& config_file, std::stri
 }
 
 Daemon::~Daemon() {
+  if (sparkplug_) sparkplug_->stop();
   if (client_) client_->stop();
 }
 
@@ -120,6 +121,17 @@ bool Daemon::init(const std::string& config_file, std::string* error, int* exit_
     *error = problems.text(config_->file);
     *exit_code = kExitUsage;
     return false;
+  }
+  if (config_->sparkplug.publishes_sparkplug()) {
+    // The edge node: a connection of its own to the same broker (docs/sparkplug.md).
+    const auto& m = config_->monitor;
+    SparkplugOutputSettings s{config_->sparkplug,
+                              sparkplug::catalogue_spec(m.hoist.rope_count(), m.estimation.harmonics.harmonic_count,
+                                                        true, m.rules, m.estimation.resonance_min_excitation_mm),
+                              client_options_, config_->state_dir};
+    auto output = std::make_unique<SparkplugOutput>(std::move(s), logger_);
+    sparkplug_ = output.get();
+    outputs_.push_back(std::move(output));
   }
   *exit_code = kExitOk;
   return true;
@@ -214,6 +226,12 @@ void Daemon::take_output_commands(double now_s, std::vector<OutMessage>& out) {
 
 // Order per docs/alarms.md: outbox add (durable), save the state, publish.
 void Daemon::publish_natively(const std::vector<OutMessage>& out) {
+  if (!config_->sparkplug.publishes_native()) {
+    // Sparkplug only: no native topics and no outbox (the edge node keeps its own forward
+    // store), but the alarm states are saved as always.
+    if (monitor_->take_alarms_changed()) save_state();
+    return;
+  }
   std::vector<bool> durable(out.size(), false);
   for (std::size_t i = 0; i < out.size(); ++i) {
     if (!out[i].durable()) continue;
@@ -242,6 +260,7 @@ void Daemon::publish_natively(const std::vector<OutMessage>& out) {
 // them itself after the reconnect, publishing them again would only add duplicates).
 void Daemon::republish_after_connect() {
   ++counters_.reconnect_republishes;
+  if (!config_->sparkplug.publishes_native()) return;
   const std::vector<OutMessage> states = monitor_->alarm_states();
   for (const OutMessage& m : states) publish_plain(m);
   std::size_t again = 0;
@@ -283,6 +302,15 @@ int Daemon::run() {
     return kExitFailure;
   }
   started_s_ = wall_s();
+  if (sparkplug_) {
+    if (!sparkplug_->start(&error)) {
+      logger_->error("the Sparkplug MQTT client did not start: {}", error);
+      return kExitFailure;
+    }
+    // The restored alarm states are the edge node's first values (its DBIRTH carries them).
+    std::vector<OutMessage> more;
+    sparkplug_->consume(monitor_->alarm_states(), started_s_, more);
+  }
   if (sd_watchdog_enabled(0, &watchdog_usec_) <= 0) watchdog_usec_ = 0;
   tick_timer_ = timers_.add(kTickPeriodS, 0);
   status_timer_ = timers_.add(kStatusPeriodS, started_s_ + kStatusPeriodS);
@@ -343,6 +371,7 @@ int Daemon::run() {
   logger_->info("stopping");
   notify("STOPPING=1\nSTATUS=stopping");
   save_state();
+  if (sparkplug_) sparkplug_->stop();  // its NDEATH first (docs/sparkplug.md)
   client_->stop();
   {
     std::lock_guard lock(delivery_mutex_);

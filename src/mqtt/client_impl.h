@@ -70,6 +70,7 @@ struct MqttClient::Impl {
   std::string logged_failure;  // the last reason logged at warning level
   bool subscribed_once = false;
   std::map<int, Subscription> pending_subscriptions;  // SUBSCRIBE mid -> its subscription
+  std::optional<Will> will;  // of the current or next connection (Options::will, before_connect)
   std::set<int> internal_mids;  // status messages: not reported to on_delivered
   int offline_mid = -1;
   bool offline_done = false;   // the broker answered the offline status
@@ -96,6 +97,7 @@ struct MqttClient::Impl {
   // handle_setup.cc: the handle with every option, the callbacks registered.
   bool setup_handle(std::string* error);
   bool store_connect_properties(std::string* error);
+  bool set_will(const Will& w, std::string* error);
   void register_callbacks();
 
   // network_thread.cc

@@ -47,8 +47,8 @@ bool MqttClient::Impl::setup_handle(std::string* error) {
   endpoint = opts.host + ":" + std::to_string(opts.port);
   host_is_numeric = detail::numeric_address(opts.host).has_value();
 
-  // clean_session=false is clean_start=false under MQTT 5: resume the session if any.
-  m = mosquitto_new(opts.client_id.c_str(), false, this);
+  // clean_session is Clean Start under MQTT 5: false resumes the session if any.
+  m = mosquitto_new(opts.client_id.c_str(), opts.clean_start, this);
   if (m == nullptr) return fail("mosquitto_new failed: " + errno_text(errno));
   mosquitto_int_option(m, MOSQ_OPT_PROTOCOL_VERSION, MQTT_PROTOCOL_V5);
   // Other threads publish while the network thread runs the loop.
@@ -76,22 +76,24 @@ bool MqttClient::Impl::setup_handle(std::string* error) {
                    endpoint);
     }
   }
-  if (opts.will) {
-    mosquitto_property* will_props = nullptr;
-    if (opts.will->delay_s > 0)
-      mosquitto_property_add_int32(&will_props, MQTT_PROP_WILL_DELAY_INTERVAL,
-                                   opts.will->delay_s);
-    rc = mosquitto_will_set_v5(m, opts.will->topic.c_str(),
-                               static_cast<int>(opts.will->payload.size()),
-                               opts.will->payload.data(), opts.will->qos, opts.will->retain,
-                               will_props);
-    if (rc != MOSQ_ERR_SUCCESS) {
-      mosquitto_property_free_all(&will_props);
-      return fail("will: " + mosq_error_text(rc, errno));
-    }
-  }
+  if (opts.will && !set_will(*opts.will, error)) return false;
   if (!store_connect_properties(error)) return false;
   register_callbacks();
+  return true;
+}
+
+// Registers `w` as the will of the next CONNECT (the library sends the one set last).
+bool MqttClient::Impl::set_will(const Will& w, std::string* error) {
+  mosquitto_property* will_props = nullptr;
+  if (w.delay_s > 0) mosquitto_property_add_int32(&will_props, MQTT_PROP_WILL_DELAY_INTERVAL, w.delay_s);
+  const int rc = mosquitto_will_set_v5(m, w.topic.c_str(), static_cast<int>(w.payload.size()), w.payload.data(),
+                                       w.qos, w.retain, will_props);
+  if (rc != MOSQ_ERR_SUCCESS) {
+    mosquitto_property_free_all(&will_props);
+    if (error) *error = "will: " + detail::mosq_error_text(rc, errno);
+    return false;
+  }
+  will = w;
   return true;
 }
 

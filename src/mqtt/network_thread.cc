@@ -70,6 +70,12 @@ void MqttClient::Impl::begin_attempt(Clock::time_point now) {
   disconnect_reason = 0;
   take_lib_error();
   conn.begin_attempt(now);
+  if (handlers.before_connect) {
+    if (const std::optional<Will> w = handlers.before_connect()) {
+      std::string why;
+      if (!set_will(*w, &why)) logger->error("MQTT {}: the will of this connection was refused: {}", endpoint, why);
+    }
+  }
   // A numeric address needs no lookup; a name is looked up on the resolver's thread while
   // this one goes on iterating (a silent name server must not stop the watchdog's progress).
   if (const auto numeric = detail::numeric_address(opts.host)) {
@@ -205,12 +211,12 @@ void MqttClient::Impl::publish_state() {
 // On the network thread, after the loop: the "offline" status, then a clean DISCONNECT.
 void MqttClient::Impl::shutdown(Phase phase) {
   if (phase == Phase::kConnected && connected.load()) {
-    if (opts.will) {
+    if (will) {
       offline_done = offline_acked = false;
-      const int rc = mosquitto_publish_v5(m, &offline_mid, opts.will->topic.c_str(),
-                                          static_cast<int>(opts.will->payload.size()),
-                                          opts.will->payload.data(), opts.will->qos,
-                                          opts.will->retain, nullptr);
+      const int rc = mosquitto_publish_v5(m, &offline_mid, will->topic.c_str(),
+                                          static_cast<int>(will->payload.size()),
+                                          will->payload.data(), will->qos,
+                                          will->retain, nullptr);
       if (rc == MOSQ_ERR_SUCCESS) {
         internal_mids.insert(offline_mid);
         const auto deadline = Clock::now() + std::chrono::milliseconds(opts.stop_timeout_ms);
@@ -225,7 +231,7 @@ void MqttClient::Impl::shutdown(Phase phase) {
     }
     if (connected.load()) {
       // Normal disconnection keeps the will unpublished, unless our own "offline" failed.
-      const int reason = opts.will && !offline_acked ? MQTT_RC_DISCONNECT_WITH_WILL_MSG
+      const int reason = will && !offline_acked ? MQTT_RC_DISCONNECT_WITH_WILL_MSG
                                                      : MQTT_RC_NORMAL_DISCONNECTION;
       if (mosquitto_disconnect_v5(m, reason, nullptr) == MOSQ_ERR_SUCCESS) {
         const auto deadline = Clock::now() + kDisconnectFlush;

@@ -14,3 +14,15 @@ catenary_test(sparkplug_tests
   LIBS catenary::sparkplug catenary::wire catenary_test_broker)
 target_compile_definitions(sparkplug_tests PRIVATE
   CATENARY_SPB_TOOL="${CMAKE_CURRENT_SOURCE_DIR}/spb.js")
+
+# catenaryd's edge node against a real mosquitto, decoded by sparkplug-payload (the built
+# binary as a child process). Under CI=true a missing broker, node or package fails.
+if(NOT TARGET catenary_test_broker)
+  add_subdirectory(../support ${CMAKE_BINARY_DIR}/tests/support)
+endif()
+catenary_test(sparkplug_daemon_tests
+  SOURCES daemon_edge_node_test.cc node_tool.cc
+  LIBS catenary_test_broker nlohmann_json::nlohmann_json)
+target_compile_definitions(sparkplug_daemon_tests PRIVATE
+  CATENARYD_BINARY="$<TARGET_FILE:catenaryd>" CATENARY_SPB_TOOL="${CMAKE_CURRENT_SOURCE_DIR}/spb.js")
+add_dependencies(sparkplug_daemon_tests catenaryd)

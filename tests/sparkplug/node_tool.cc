@@ -83,6 +83,27 @@ std::optional<nlohmann::json> node_decode(const std::string& bytes, std::string*
   return doc;
 }
 
+std::optional<std::vector<nlohmann::json>> node_decode_many(const std::vector<std::string>& payloads,
+                                                            std::string* error) {
+  static int n = 0;
+  const fs::path dir = work_dir();
+  const fs::path in = dir / ("decode-many-" + std::to_string(++n) + ".json");
+  const fs::path out = dir / ("decode-many-" + std::to_string(n) + ".out.json");
+  nlohmann::json hex = nlohmann::json::array();
+  static const char* digits = "0123456789abcdef";
+  for (const std::string& p : payloads) {
+    std::string h;
+    for (unsigned char c : p) h += {digits[c >> 4], digits[c & 15]};
+    hex.push_back(h);
+  }
+  if (!test::write_text(in.string(), hex.dump())) return *error = "cannot write " + in.string(), std::nullopt;
+  if (!run_tool("decode-many", in, out, error)) return std::nullopt;  // files kept to look at
+  auto doc = nlohmann::json::parse(test::read_text(out.string()), nullptr, false);
+  remove_files({in, out, in.string() + ".log"});
+  if (!doc.is_array() || doc.size() != payloads.size()) return *error = "spb.js decode-many wrote no such array", std::nullopt;
+  return doc.get<std::vector<nlohmann::json>>();
+}
+
 std::optional<std::string> node_encode(const nlohmann::json& description, std::string* error) {
   static int n = 0;
   const fs::path dir = work_dir();

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace catenary::sparkplug::testing {
 
@@ -19,6 +20,9 @@ bool in_ci();
 // The payload bytes decoded by spb.js, as its JSON (see spb.js), or nullopt and the failure
 // in `error`.
 std::optional<nlohmann::json> node_decode(const std::string& bytes, std::string* error);
+// Many payloads decoded by one run of spb.js (decode-many), in order.
+std::optional<std::vector<nlohmann::json>> node_decode_many(const std::vector<std::string>& payloads,
+                                                            std::string* error);
 // A payload encoded by spb.js from its JSON description.
 std::optional<std::string> node_encode(const nlohmann::json& description, std::string* error);
 

@@ -8,6 +8,10 @@
 //
 //   node spb.js decode IN.bin OUT.json   the payload as JSON (longs as decimal strings)
 //   node spb.js encode IN.json OUT.bin   a payload from a JSON description (below)
+//   node spb.js print < LINES             "topic hexpayload" lines (mosquitto_sub -F '%t %x')
+//                                        printed for a person, names resolved from births
+//   node spb.js decode-many IN.json OUT.json   IN a JSON array of payloads in hex: OUT the
+//                                        array of their decodings (one node start for many)
 //
 // Encode input: {"timestamp": ms, "seq": n, "metrics": [{"name", "alias", "timestamp",
 // "type": "Double" | "DoubleArray" | ..., "value", "isHistorical", "properties":
@@ -136,14 +140,48 @@ function encode(desc) {
   return proto.Payload.encode(raw).finish();
 }
 
+// One line per message: type, ids, seq, then each metric as name = value (aliases resolved
+// from the births seen; historical values marked).
+function printer() {
+  const names = new Map();  // "group/edge/device" -> alias -> name
+  return (line) => {
+    const [topic, hex] = line.trim().split(' ');
+    if (!topic) return;
+    const parts = topic.split('/');
+    if (parts[1] === 'STATE') return console.log(`STATE ${parts[2]}: ${Buffer.from(hex || '', 'hex').toString()}`);
+    const [, group, type, edge, device] = parts;
+    const key = [group, edge, device || ''].join('/');
+    let p;
+    try { p = decode(Buffer.from(hex || '', 'hex')); } catch (e) { return console.log(`${topic}: undecodable (${e.message})`); }
+    if (type.endsWith('BIRTH')) names.set(key, new Map(p.metrics.filter((m) => m.alias !== null).map((m) => [m.alias, m.name])));
+    const known = names.get(key) || new Map();
+    const shown = p.metrics.map((m) => {
+      const name = m.name !== null ? m.name : known.get(m.alias) || `alias ${m.alias}`;
+      const value = m.isNull ? 'null' : JSON.stringify(m.value);
+      return `${name} = ${value}${m.isHistorical ? ' (historical)' : ''}`;
+    });
+    const head = `${type} ${edge}${device ? '/' + device : ''}${p.seq !== null ? ' seq ' + p.seq : ''}`;
+    if (type.endsWith('BIRTH')) console.log(`${head}: ${p.metrics.length} metrics (${shown.slice(0, 4).join(', ')}, ...)`);
+    else console.log(`${head}: ${shown.slice(0, 6).join(', ')}${shown.length > 6 ? `, ... (${shown.length} metrics)` : ''}`);
+  };
+}
+
 function main() {
   const [command, input, output] = process.argv.slice(2);
+  if (command === 'print') {
+    const show = printer();
+    require('readline').createInterface({ input: process.stdin }).on('line', show);
+    return;
+  }
   if (command === 'decode') {
     fs.writeFileSync(output, JSON.stringify(decode(fs.readFileSync(input))));
+  } else if (command === 'decode-many') {
+    const all = JSON.parse(fs.readFileSync(input, 'utf8'));
+    fs.writeFileSync(output, JSON.stringify(all.map((hex) => decode(Buffer.from(hex, 'hex')))));
   } else if (command === 'encode') {
     fs.writeFileSync(output, encode(JSON.parse(fs.readFileSync(input, 'utf8'))));
   } else {
-    throw new Error('usage: spb.js decode IN.bin OUT.json | encode IN.json OUT.bin');
+    throw new Error('usage: spb.js decode IN.bin OUT.json | print | decode-many IN.json OUT.json | encode IN.json OUT.bin');
   }
 }
 

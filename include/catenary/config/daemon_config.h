@@ -13,6 +13,7 @@
 
 #include "catenary/config/monitor_config.h"
 #include "catenary/json/reader.h"
+#include "catenary/sparkplug/config.h"
 
 namespace catenary::config {
 
@@ -42,6 +43,9 @@ struct DaemonConfig {
   std::string hoist_file;                // resolved path
   BrokerConfig broker;
   MonitorConfig monitor;
+  // The `sparkplug` section and the channels read from Sparkplug gateways (docs/sparkplug.md):
+  // which outputs publish (native, sparkplug, both) and the edge node's ids.
+  sparkplug::SparkplugOptions sparkplug;
   std::string state_dir;
   std::string log_level = "info";        // trace, debug, info, warn, error
 };

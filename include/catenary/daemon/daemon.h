@@ -15,6 +15,7 @@
 #include "catenary/alarm/outbox.h"
 #include "catenary/alarm/state_store.h"
 #include "catenary/config/daemon_config.h"
+#include "catenary/daemon/sparkplug_output.h"
 #include "catenary/daemon/timer_set.h"
 #include "catenary/daemon/watchdog.h"
 #include "catenary/ingest/rejection.h"
@@ -101,6 +102,7 @@ class Daemon {
   // The outputs beside the native topics (Sparkplug B, the trip history), in the order they
   // are given each batch.
   std::vector<std::unique_ptr<service::Output>> outputs_;
+  SparkplugOutput* sparkplug_ = nullptr;  // in outputs_ when the sparkplug section asks for it
 
   // Held across publish() and the recording of its mid, and in on_delivered (which may run
   // on the network thread before publish() returns).

@@ -68,6 +68,9 @@ struct Options {
   std::string password;        // see read_password_file(); needs a username
   TlsOptions tls;
   std::uint32_t session_expiry_s = 3600;  // MQTT 5 session expiry sent on every CONNECT
+  // MQTT 5 Clean Start on every CONNECT: the broker discards any session of this client id
+  // (Sparkplug's edge node connects so, with session_expiry_s 0). False: resume it.
+  bool clean_start = false;
   std::optional<Will> will;
   // When set (and will is set): published retained to will->topic, with will->qos, on
   // every connection; stop() publishes will->payload there before a clean disconnect.
@@ -181,6 +184,11 @@ struct Handlers {
   // the client subscribes, see on_connected). A refusal is also logged as an error and
   // counted (Stats::subscriptions_refused): nothing will arrive on that filter.
   std::function<void(const SubscribeResult&)> on_subscribed;
+  // Before every connection attempt: the will of that connection, replacing Options::will
+  // from then on (also for stop(), which publishes its payload before the clean disconnect).
+  // For a will that changes per connection, as Sparkplug's NDEATH carrying the bdSeq of its
+  // CONNECT. nullopt keeps the will as it is.
+  std::function<std::optional<Will>()> before_connect;
 };
 
 class MqttClient {
