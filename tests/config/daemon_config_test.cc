@@ -61,6 +61,49 @@ TEST(DaemonConfig, EveryProblemIsNamedByItsKeyPath) {
   EXPECT_NE(error.find(file), std::string::npos);
 }
 
+// The sparkplug section: defaults from the hoist file (site "yaoqiao", hoist "main"), the
+// native output by default, every problem by key path (channel sources included).
+TEST(DaemonConfig, TheSparkplugSectionDefaultsToTheHoistAndNamesItsProblems) {
+  std::string error;
+  const auto c = load_daemon_config(kSource + "/config/catenaryd.json", &error);
+  ASSERT_TRUE(c) << error;
+  EXPECT_EQ(c->sparkplug.output, sparkplug::OutputMode::kNative);
+  EXPECT_TRUE(c->sparkplug.publishes_native());
+  EXPECT_FALSE(c->sparkplug.publishes_sparkplug());
+  EXPECT_EQ(c->sparkplug.group_id, "yaoqiao");
+  EXPECT_EQ(c->sparkplug.edge_node_id, "catenaryd-main");
+  EXPECT_EQ(c->sparkplug.device_id, "main");
+  EXPECT_TRUE(c->sparkplug.primary_host_id.empty());
+
+  const std::string good = write_temp("sparkplug_good.json", R"({
+    "hoist_file": ")" + kSource + R"(/config/hoists/yaoqiao.json",
+    "broker": {"host": "127.0.0.1"}, "cylinders": {"effective_area_m2": 0.0201},
+    "sparkplug": {"output": "sparkplug", "group_id": "mine", "primary_host_id": "scada"},
+    "channels": [{"channel": "sheave-2-deflection", "scale": 0.01,
+                  "sparkplug": {"group_id": "mine", "edge_node_id": "gw", "metric": "S2/Deflection"}}]
+  })");
+  const auto g = load_daemon_config(good, &error);
+  ASSERT_TRUE(g) << error;
+  EXPECT_FALSE(g->sparkplug.publishes_native());
+  EXPECT_EQ(g->sparkplug.group_id, "mine");
+  EXPECT_EQ(g->sparkplug.primary_host_id, "scada");
+  ASSERT_EQ(g->sparkplug.channels.size(), 1u);
+  EXPECT_EQ(g->sparkplug.channels[0].source.metric, "S2/Deflection");
+  EXPECT_DOUBLE_EQ(g->sparkplug.channels[0].scale, 0.01);
+
+  const std::string bad = write_temp("sparkplug_bad.json", R"({
+    "hoist_file": ")" + kSource + R"(/config/hoists/yaoqiao.json",
+    "broker": {"host": "127.0.0.1"}, "cylinders": {"effective_area_m2": 0.0201},
+    "sparkplug": {"output": "mqtt", "group_id": "a/b", "edge_node": "x"},
+    "channels": [{"channel": "sheave-2-deflection", "sparkplug": {"group_id": "g", "edge_node_id": "gw"}}]
+  })");
+  EXPECT_FALSE(load_daemon_config(bad, &error));
+  for (const char* expected : {"/sparkplug/output: expected one of", "/sparkplug/group_id: the group id \"a/b\"",
+                               "/sparkplug/edge_node: unknown key", "/channels/0/sparkplug/metric: missing"}) {
+    EXPECT_NE(error.find(expected), std::string::npos) << "missing: " << expected << "\nin:\n" << error;
+  }
+}
+
 TEST(DaemonConfig, ABadHoistFileIsReportedWithItsOwnKeyPath) {
   const std::string hoist = write_temp("bad_hoist_for_daemon.json", R"({"site": "x"})");
   const std::string file = write_temp("daemon_bad_hoist.json", R"({"hoist_file": ")" + hoist + R"(", "broker": {"host": "h"}})");

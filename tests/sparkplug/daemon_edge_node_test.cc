@@ -76,6 +76,10 @@ const json* metric(const json& payload, const std::string& name) {
   return nullptr;
 }
 
+// A metric's value: DATA messages carry no datatype, so the package leaves `value` null and
+// the wire field (e.g. longValue of a UInt64) holds it.
+const json& value_of(const json& m) { return m["value"].is_null() && m["wire"].is_object() ? m["wire"]["value"] : m["value"]; }
+
 std::int64_t as_int(const json& v) { return v.is_string() ? std::stoll(v.get<std::string>()) : v.get<std::int64_t>(); }
 
 // alias -> name from a DBIRTH.
@@ -135,7 +139,7 @@ class SparkplugDaemonTest : public ::testing::Test {
   std::string prefix_ = unique_prefix();
 };
 
-TEST_F(SparkplugDaemonTest, BirthsSeqCommandsRebirthAndTheNdeathWillAcrossSigkill) {
+TEST_F(SparkplugDaemonTest, BirthsSeqCommandsRebirthAndTheNdeathWillAcrossSigkillAndReconnect) {
   ASSERT_TRUE(broker_.start());
   TestObserver obs(broker_.port(), "spb-obs-" + prefix_.substr(5));
   ASSERT_TRUE(obs.subscribe("spBv1.0/#", 1));
@@ -230,7 +234,8 @@ TEST_F(SparkplugDaemonTest, BirthsSeqCommandsRebirthAndTheNdeathWillAcrossSigkil
       if (in_first) break;  // the rebirth starts again at 0
       in_first = true;
     }
-    if (!in_first) continue;
+    // The commands this test sent (NCMD, DCMD: no seq) are not the edge node's.
+    if (!in_first || m.topic.find("CMD/") != std::string::npos) continue;
     seqs.push_back(as_int(m.payload["seq"]));
     if (m.topic == device_topic("DDATA")) {
       ++ddata;
@@ -257,19 +262,46 @@ TEST_F(SparkplugDaemonTest, BirthsSeqCommandsRebirthAndTheNdeathWillAcrossSigkil
   EXPECT_EQ(as_int((*metric(will->payload, "bdSeq"))["value"]), 0);
   EXPECT_TRUE(will->payload["seq"].is_null()) << will->payload;
 
-  // Restarted: bdSeq 1, read back from the state directory; a clean stop sends its NDEATH.
-  const size_t before_restart = obs.received().size();
+  // Restarted: bdSeq 1, read back from the state directory.
+  size_t mark = obs.received().size();
   d = std::make_unique<DaemonProcess>(std::vector<std::string>{"--config", config}, dir_.file("daemon2.log"));
-  const auto nbirth2 = next_on(obs, node_topic("NBIRTH"), before_restart);
+  const auto nbirth2 = next_on(obs, node_topic("NBIRTH"), mark);
   ASSERT_TRUE(nbirth2) << d->log();
   EXPECT_EQ(as_int((*metric(nbirth2->payload, "bdSeq"))["value"]), 1);
-  ASSERT_TRUE(next_on(obs, device_topic("DBIRTH"), before_restart));
-  const size_t before_stop = obs.received().size();
+  ASSERT_TRUE(next_on(obs, device_topic("DBIRTH"), mark));
+
+  // The broker restarts: the same client reconnects with a new bdSeq (+1 per connection
+  // attempt: attempts while the broker is down count too, so it is at least 2), and the will
+  // of that new CONNECT carries it (the will is set again before each connect).
+  obs.close();
+  ASSERT_TRUE(broker_.restart());
+  TestObserver obs2(broker_.port(), "spb-obs2-" + prefix_.substr(5));
+  ASSERT_TRUE(obs2.subscribe("spBv1.0/#", 1));
+  const auto nbirth3 = next_on(obs2, node_topic("NBIRTH"), 0);
+  ASSERT_TRUE(nbirth3) << d->log();
+  const std::int64_t bd3 = as_int((*metric(nbirth3->payload, "bdSeq"))["value"]);
+  EXPECT_GE(bd3, 2);
+  EXPECT_EQ(parse(read_text(dir_.file("state/sparkplug.json"))).value("bd_seq", -1), bd3);
+  mark = obs2.received().size();
+  d->signal(SIGKILL);
+  d->wait(kWait);
+  const auto will2 = next_on(obs2, node_topic("NDEATH"), mark);
+  ASSERT_TRUE(will2) << broker_.log();
+  EXPECT_EQ(as_int((*metric(will2->payload, "bdSeq"))["value"]), bd3);
+
+  // A clean stop (SIGTERM) sends the NDEATH of its connection (the next bdSeq after the restart).
+  mark = obs2.received().size();
+  d = std::make_unique<DaemonProcess>(std::vector<std::string>{"--config", config}, dir_.file("daemon3.log"));
+  const auto nbirth4 = next_on(obs2, node_topic("NBIRTH"), mark);
+  ASSERT_TRUE(nbirth4) << d->log();
+  EXPECT_EQ(as_int((*metric(nbirth4->payload, "bdSeq"))["value"]), bd3 + 1);
+  ASSERT_TRUE(next_on(obs2, device_topic("DBIRTH"), mark));
+  mark = obs2.received().size();
   d->signal(SIGTERM);
   EXPECT_EQ(d->wait(kWait), 0) << d->log();
-  const auto ndeath = next_on(obs, node_topic("NDEATH"), before_stop);
+  const auto ndeath = next_on(obs2, node_topic("NDEATH"), mark);
   ASSERT_TRUE(ndeath) << d->log();
-  EXPECT_EQ(as_int((*metric(ndeath->payload, "bdSeq"))["value"]), 1);
+  EXPECT_EQ(as_int((*metric(ndeath->payload, "bdSeq"))["value"]), bd3 + 1);
 }
 
 TEST_F(SparkplugDaemonTest, WaitsForThePrimaryHostAndForwardsEveryAlarmTransitionOfItsOutage) {
@@ -341,8 +373,8 @@ TEST_F(SparkplugDaemonTest, WaitsForThePrimaryHostAndForwardsEveryAlarmTransitio
       ++historical;
       const auto it = names.find(as_int(x["alias"]));
       ASSERT_NE(it, names.end()) << x;
-      if (it->second == kAlarm + "/event_id" && !x["value"].is_null())
-        forwarded_events.insert(static_cast<std::uint64_t>(as_int(x["value"])));
+      if (it->second == kAlarm + "/event_id" && !x["isNull"].get<bool>())
+        forwarded_events.insert(static_cast<std::uint64_t>(as_int(value_of(x))));
     }
   }
   EXPECT_GT(historical, 0u);

@@ -157,7 +157,9 @@ function printer() {
     const known = names.get(key) || new Map();
     const shown = p.metrics.map((m) => {
       const name = m.name !== null ? m.name : known.get(m.alias) || `alias ${m.alias}`;
-      const value = m.isNull ? 'null' : JSON.stringify(m.value);
+      // DATA carries no datatype: the package then gives no value; the wire field has it.
+      const raw = m.value === null && m.wire ? m.wire.value : m.value;
+      const value = m.isNull ? 'null' : JSON.stringify(raw);
       return `${name} = ${value}${m.isHistorical ? ' (historical)' : ''}`;
     });
     const head = `${type} ${edge}${device ? '/' + device : ''}${p.seq !== null ? ' seq ' + p.seq : ''}`;
