@@ -85,7 +85,8 @@ std::int64_t as_int(const json& v) { return v.is_string() ? std::stoll(v.get<std
 // alias -> name from a DBIRTH.
 std::map<std::int64_t, std::string> aliases(const json& dbirth) {
   std::map<std::int64_t, std::string> out;
-  for (const auto& m : dbirth["metrics"]) out[as_int(m["alias"])] = m["name"].get<std::string>();
+  for (const auto& m : dbirth["metrics"])
+    if (m["name"].is_string() && !m["alias"].is_null()) out[as_int(m["alias"])] = m["name"].get<std::string>();
   return out;
 }
 
@@ -195,10 +196,10 @@ TEST_F(SparkplugDaemonTest, BirthsSeqCommandsRebirthAndTheNdeathWillAcrossSigkil
   ASSERT_EQ(obs.publish(dcmd, encode_or_fail({{"timestamp", 1}, {"metrics", {{{"name", kAlarm + "/ack"}, {"type", "Boolean"}, {"value", true}}}}}), 1), 0);
   const auto acked = obs.wait_for([&](const auto& m) {
     const json j = parse(m.payload);
-    return m.topic == prefix_ + "/alarm/sensor/winder-speed" && j.value("acked", false);
+    return m.topic == prefix_ + "/alarm/sensor/winder-speed" && j.value("active", false) && j.value("acked", false);
   }, kWait);
   ASSERT_TRUE(acked) << d->log();
-  EXPECT_EQ(parse(acked->payload).value("acked_by", ""), "sparkplug");
+  EXPECT_EQ(parse(acked->payload)["acked_by"], "sparkplug") << acked->payload;
   // Refused as a native command would be: a shelf of 0 s (the log names it).
   ASSERT_EQ(obs.publish(dcmd, encode_or_fail({{"timestamp", 1}, {"metrics", {{{"name", kAlarm + "/shelve_s"}, {"type", "Double"}, {"value", 0.0}}}}}), 1), 0);
   EXPECT_TRUE(d->log_contains("shelve_s", kWait)) << d->log();
@@ -246,6 +247,8 @@ TEST_F(SparkplugDaemonTest, BirthsSeqCommandsRebirthAndTheNdeathWillAcrossSigkil
       }
     }
   }
+  RecordProperty("seq_checked_messages", static_cast<int>(seqs.size()));
+  RecordProperty("ddata_messages", static_cast<int>(ddata));
   ASSERT_GE(seqs.size(), 300u);
   for (size_t i = 0; i < seqs.size(); ++i) ASSERT_EQ(seqs[i], static_cast<std::int64_t>(i % 256)) << "message " << i;
   EXPECT_GE(ddata, 300u);
@@ -377,6 +380,8 @@ TEST_F(SparkplugDaemonTest, WaitsForThePrimaryHostAndForwardsEveryAlarmTransitio
         forwarded_events.insert(static_cast<std::uint64_t>(as_int(value_of(x))));
     }
   }
+  RecordProperty("historical_metrics", static_cast<int>(historical));
+  RecordProperty("outage_transitions", static_cast<int>(outage_events.size()));
   EXPECT_GT(historical, 0u);
   for (const std::uint64_t id : outage_events)
     EXPECT_TRUE(forwarded_events.count(id)) << "alarm transition " << id << " of the outage was not forwarded";
