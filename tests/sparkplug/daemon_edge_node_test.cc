@@ -159,6 +159,10 @@ TEST_F(SparkplugDaemonTest, BirthsSeqCommandsRebirthAndTheNdeathWillAcrossSigkil
   EXPECT_EQ((*metric(nbirth->payload, "Node Control/Rebirth"))["value"], false);
   EXPECT_EQ((*metric(nbirth->payload, "Node Control/Rebirth"))["datatype"], 11);  // Boolean
   EXPECT_EQ(parse(read_text(dir_.file("state/sparkplug.json"))).value("bd_seq", -1), 0);
+  // Its own connection, MQTT 5 with Clean Start (mosquitto logs "(p5, c1, ...)"); the
+  // native one resumes its session (c0).
+  EXPECT_NE(broker_.log().find("as catenaryd-" + prefix_.substr(5) + "-spb (p5, c1,"), std::string::npos) << broker_.log();
+  EXPECT_NE(broker_.log().find("as catenaryd-" + prefix_.substr(5) + " (p5, c0,"), std::string::npos) << broker_.log();
 
   // DBIRTH: seq 1; every metric with a name, a unique alias, a datatype; units as engUnit.
   const auto dbirth = next_on(obs, device_topic("DBIRTH"), 0);
