@@ -499,7 +499,8 @@ std::unique_ptr<WebService> WebService::create(WebServiceConfig config, std::sha
                      .on_dropped = [l = impl->log](const mqtt::Dropped& d) {
                        l->warn("dropped a message on {}: {}", d.topic, d.reason);
                      },
-                     .on_subscribed = {}},
+                     .on_subscribed = {},
+                     .before_connect = {}},
       impl->log);
   impl->routes();
   return std::unique_ptr<WebService>(new WebService(std::move(impl)));
