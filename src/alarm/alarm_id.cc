@@ -7,7 +7,7 @@
 namespace catenary::alarm {
 
 namespace {
-constexpr std::array<std::pair<AlarmType, const char*>, 9> kTypes{{
+constexpr std::array<std::pair<AlarmType, const char*>, 10> kTypes{{
     {AlarmType::kCollision, "collision"},
     {AlarmType::kAmplitude, "amplitude"},
     {AlarmType::kResonance, "resonance"},
@@ -17,6 +17,7 @@ constexpr std::array<std::pair<AlarmType, const char*>, 9> kTypes{{
     {AlarmType::kSensor, "sensor"},
     {AlarmType::kModel, "model"},
     {AlarmType::kForecast, "forecast"},
+    {AlarmType::kDaemon, "daemon"},
 }};
 
 // A site number: 1..999 without leading zeros, as in the subject "catenary-3".
@@ -66,6 +67,7 @@ AlarmId equalizer_id(int k) { return {AlarmType::kEqualizer, "cylinder-" + std::
 AlarmId sensor_id(const std::string& channel) { return {AlarmType::kSensor, channel}; }
 AlarmId model_id() { return {AlarmType::kModel, "prediction"}; }
 AlarmId forecast_id(int k) { return {AlarmType::kForecast, "rope-" + std::to_string(k)}; }
+AlarmId daemon_id(const std::string& part) { return {AlarmType::kDaemon, part}; }
 
 std::string check_subject(const AlarmId& id) {
   const std::string& s = id.subject;
@@ -89,7 +91,8 @@ std::string check_subject(const AlarmId& id) {
     case AlarmType::kImbalance:
     case AlarmType::kForecast: return numbered(s, "rope-", "rope-<k>");
     case AlarmType::kEqualizer: return numbered(s, "cylinder-", "cylinder-<k>");
-    case AlarmType::kSensor: {
+    case AlarmType::kSensor:
+    case AlarmType::kDaemon: {
       // A channel name becomes one topic level: no '/', '+', '#' or spaces.
       bool ok = !s.empty() && s.size() <= 64 && s.front() != '-' && s.back() != '-';
       for (char c : s)

@@ -60,6 +60,8 @@ TypeDefaults imbalance_defaults() {
 TypeDefaults equalizer_defaults() { return {.alarm = 1, .on_delay_s = 30, .off_delay_s = 60}; }
 TypeDefaults sensor_defaults() { return {.warning = 1, .off_delay_s = 10}; }
 TypeDefaults model_defaults() { return {.warning = 1}; }
+// daemon: a condition of the service itself (a command subscription the broker refused).
+TypeDefaults daemon_defaults() { return {.alarm = 1}; }
 
 // Reads one alarm type's section over its defaults into a rule template.
 AlarmRule read_type(ObjectReader& alarms, const std::string& type, TypeDefaults d) {
@@ -275,6 +277,15 @@ void read_prediction(ObjectReader& top, MonitorConfig& c) {
   add_option_problems(pc.problems(), p.path(), {{"mode_count", "modes"}}, top.problems());
 }
 
+void read_commands(ObjectReader& top, MonitorConfig& c) {
+  ObjectReader r = top.object("commands", false);
+  CommandConfig& cc = c.commands;
+  cc.max_age_s = r.number_or("max_age_s", cc.max_age_s, Range::any());
+  cc.strict = r.boolean("strict", false).value_or(cc.strict);
+  r.finish();
+  add_option_problems(cc.problems(), r.path(), {}, top.problems());
+}
+
 void read_alarms(ObjectReader& top, MonitorConfig& c) {
   ObjectReader a = top.object("alarms", false);
   const double limit_mm = c.hoist.groove_deflection_limit_m * 1e3;
@@ -286,6 +297,7 @@ void read_alarms(ObjectReader& top, MonitorConfig& c) {
   const AlarmRule equalizer = read_type(a, "equalizer", equalizer_defaults());
   const AlarmRule sensor = read_type(a, "sensor", sensor_defaults());
   const AlarmRule model = read_type(a, "model", model_defaults());
+  const AlarmRule daemon = read_type(a, "daemon", daemon_defaults());
   a.finish();
 
   auto add = [&](const AlarmRule& tmpl, AlarmId id, std::string description) {
@@ -306,6 +318,7 @@ void read_alarms(ObjectReader& top, MonitorConfig& c) {
   }
   add(deflection, alarm::drum_deflection_id(), "drum groove deflection");
   add(model, alarm::model_id(), "catenary model predictions");
+  add(daemon, alarm::daemon_id("commands"), "operator commands (cmd/...) reach the service");
   for (const auto& id : all_channels(n)) {
     const std::string name = ingest::channel_name(id);
     add(sensor, alarm::sensor_id(name), "sensor " + name);
@@ -361,6 +374,7 @@ std::optional<DaemonConfig> read_daemon_config(const nlohmann::json& doc, const 
   read_cylinders(top, m);
   read_estimation(top, m);
   read_prediction(top, m);
+  read_commands(top, m);
   read_alarms(top, m);
   c.state_dir = resolve(base, top.string("state_dir", false).value_or("/var/lib/catenaryd"));
   c.log_level = top.choice("log_level", {"trace", "debug", "info", "warn", "error"}, false).value_or("info");
@@ -391,6 +405,12 @@ std::optional<DaemonConfig> load_daemon_config(const std::string& file, std::str
   }
   c->file = file;
   return c;
+}
+
+OptionProblems CommandConfig::problems() const {
+  OptionProblems out;
+  check_range(out, "max_age_s", max_age_s, 0, 86400);
+  return out;
 }
 
 OptionProblems PredictionConfig::problems() const {

@@ -1,6 +1,9 @@
 #include "catenary/daemon/broker_options.h"
 
+#include <sys/stat.h>
+
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <sstream>
@@ -42,14 +45,35 @@ std::string online_status_payload(double since_s) {
          "\",\"since\":" + std::to_string(static_cast<long long>(std::floor(since_s))) + "}";
 }
 
+std::string secret_file_problem(const std::string& path, const std::string& what) {
+  struct stat st{};
+  if (::stat(path.c_str(), &st) != 0) return {};
+  // Read or write by group or others: anyone in that group (or on the box) could take the
+  // broker credentials or the key, or replace them.
+  const mode_t open_bits = S_IRGRP | S_IWGRP | S_IROTH | S_IWOTH;
+  if ((st.st_mode & open_bits) == 0) return {};
+  char mode[8];
+  std::snprintf(mode, sizeof mode, "%04o", static_cast<unsigned>(st.st_mode & 07777));
+  return what + " " + path + " is readable or writable by group or others (mode " + mode +
+         "): refused. Fix: chmod 600 " + path + " (owned by the user catenaryd runs as), or pass it with "
+         "systemd's LoadCredential= (docs/daemon.md)";
+}
+
 bool load_password(mqtt::Options& o, const std::string& password_file, std::string* error) {
+  auto open_file = [&](const std::string& path) {
+    const std::string why = secret_file_problem(path, "password file");
+    if (!why.empty() && error) *error = why;
+    return !why.empty();
+  };
   if (!password_file.empty()) {
+    if (open_file(password_file)) return false;
     auto p = mqtt::read_password_file(password_file, error);
     if (!p) return false;
     o.password = *p;
   } else if (!o.username.empty() && std::getenv("CREDENTIALS_DIRECTORY")) {
     std::string why;
     if (auto path = mqtt::credential_path("mqtt-password", &why); path && std::filesystem::exists(*path)) {
+      if (open_file(*path)) return false;
       auto p = mqtt::read_password_file(*path, error);
       if (!p) return false;
       o.password = *p;
@@ -59,12 +83,21 @@ bool load_password(mqtt::Options& o, const std::string& password_file, std::stri
 }
 
 bool complete_client_options(mqtt::Options& o, const config::BrokerConfig& b, const std::string& status_topic,
-                             const std::vector<std::string>& subscriptions, double now_s, std::string* error) {
+                             const std::vector<std::string>& subscriptions, double now_s, std::string* error,
+                             const std::string& command_filter) {
   if (!load_password(o, b.password_file, error)) return false;
+  if (!o.tls.key_file.empty()) {
+    if (std::string why = secret_file_problem(o.tls.key_file, "TLS key file"); !why.empty()) {
+      if (error) *error = why;
+      return false;
+    }
+  }
   o.will = mqtt::Will{status_topic, offline_status_payload(), 1, true, 0};
   o.online_payload = online_status_payload(now_s);
   o.subscriptions.clear();
-  for (const auto& f : subscriptions) o.subscriptions.push_back({f, 1});
+  for (const auto& f : subscriptions)
+    o.subscriptions.push_back({f, 1, !command_filter.empty() && f == command_filter ? mqtt::RetainHandling::kDoNotSend
+                                                                                    : mqtt::RetainHandling::kSendOnSubscribe});
   return true;
 }
 

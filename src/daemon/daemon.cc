@@ -113,7 +113,7 @@ bool Daemon::init(const std::string& config_file, std::string* error, int* exit_
 
   client_options_ = client_options(config_->broker);
   if (!complete_client_options(client_options_, config_->broker, monitor_->topics().full(wire::kStatusPath),
-                               monitor_->subscriptions(), wall_s(), error))
+                               monitor_->subscriptions(), wall_s(), error, monitor_->topics().command_filter()))
     return false;
   json::Problems problems;
   if (!check_client_options(client_options_, problems)) {
@@ -130,9 +130,35 @@ bool Daemon::make_client(std::string* error) {
   o.online_payload = online_status_payload(wall_s());
   mqtt::Handlers h;
   h.on_connected = [this](bool) { connected_event_ = true; };
+  h.on_subscribed = [this](const mqtt::SubscribeResult& r) {
+    std::lock_guard lock(suback_mutex_);
+    subacks_.push_back(r);
+  };
   h.on_delivered = [this](int mid, bool ok, int reason) { on_delivered(mid, ok, reason); };
   client_ = std::make_unique<mqtt::MqttClient>(std::move(o), std::move(h), logger_);
   return client_->start(error);
+}
+
+// The broker's answer to the command subscription: refused, operators' commands cannot reach
+// the service, which SCADA must see (daemon/commands) rather than silence.
+void Daemon::take_subacks(std::vector<OutMessage>& out) {
+  std::vector<mqtt::SubscribeResult> taken;
+  {
+    std::lock_guard lock(suback_mutex_);
+    taken.swap(subacks_);
+  }
+  const std::string filter = monitor_->topics().command_filter();
+  for (const mqtt::SubscribeResult& r : taken) {
+    if (r.filter != filter) continue;
+    const std::string detail =
+        r.granted() ? "the broker granted the command subscription " + filter
+                    : fmt::format("the broker refused the subscription to {} (SUBACK reason code 0x{:02X}{}): operators' "
+                                  "acks and shelves cannot reach the service; grant it read access to that filter",
+                                  filter, r.reason_code, r.reason_code == 0x87 ? ", not authorized" : "");
+    if (!r.granted()) logger_->error("{}", detail);
+    monitor_->report_daemon_condition("commands", !r.granted(), detail, wall_s(), out);
+  }
+  handle(out, wall_s());
 }
 
 void Daemon::on_delivered(int mid, bool ok, int reason) {
@@ -304,6 +330,7 @@ int Daemon::run() {
     ++counters_.loop_iterations;
     if (reload_requested_.exchange(false) | take_reload_signal()) reload();
     if (connected_event_.exchange(false)) republish_after_connect();
+    take_subacks(out);
 
     auto msg = client_->pop_message(kPopTimeout);
     std::size_t handled = 0;
@@ -321,7 +348,7 @@ int Daemon::run() {
         while (predictor_->busy() && !stop_signalled()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
         monitor_->poll_predictions(received, out);
       }
-      monitor_->on_message(msg->topic, msg->payload, epoch_s(msg->received), out);
+      monitor_->on_message(msg->topic, msg->payload, epoch_s(msg->received), out, msg->retain);
       handle(out, epoch_s(msg->received));
       msg = handled + 1 < kMaxMessagesPerIteration ? client_->pop_message(std::chrono::milliseconds(0)) : std::nullopt;
     }

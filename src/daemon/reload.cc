@@ -51,7 +51,7 @@ void Daemon::reload() {
   auto monitor = std::make_unique<service::Monitor>(next->monitor, *predictor_);
   mqtt::Options options = client_options(next->broker);
   if (!complete_client_options(options, next->broker, monitor->topics().full(wire::kStatusPath),
-                               monitor->subscriptions(), 0, &error))
+                               monitor->subscriptions(), 0, &error, monitor->topics().command_filter()))
     return refuse(error);
   if (json::Problems p; !check_client_options(options, p)) return refuse(p.text());
   if (next->state_dir != config_->state_dir)

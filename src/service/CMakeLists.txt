@@ -4,6 +4,7 @@
 # wire format's); replay alone reads and writes the files it is given.
 add_library(catenary_service
   alarm_evaluator.cc
+  command_check.cc
   estimator_set.cc
   monitor.cc
   prediction.cc

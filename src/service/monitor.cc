@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "catenary/json/text.h"
+#include "catenary/service/command_check.h"
 #include "catenary/wire/alarm_payloads.h"
 #include "catenary/wire/command.h"
 #include "catenary/wire/estimate_payloads.h"
@@ -67,12 +68,12 @@ void Monitor::publish(Kind kind, std::string path, const nlohmann::json& payload
 }
 
 void Monitor::on_message(std::string_view topic, std::string_view payload, double wall_s,
-                         std::vector<wire::OutMessage>& out) {
+                         std::vector<wire::OutMessage>& out, bool retained) {
   const double now_s = clock(wall_s);
   ++counters_.messages;
   if (!start_s_) start_s_ = now_s;
   if (const auto name = topics_.command_name(topic)) {
-    on_command(*name, payload, now_s, out);
+    on_command(*name, payload, now_s, retained, out);
     return;
   }
   const wire::MessageOutcome outcome = wire::ingest_message(topic_map_, ingestor_, topic, payload, now_s, config_.decode);
@@ -91,7 +92,7 @@ void Monitor::observe_event_time(const wire::Route& route, double wall_s) {
   if (latest && *latest - wall_s > lead_s_) lead_s_ = *latest - wall_s;
 }
 
-void Monitor::on_command(std::string_view name, std::string_view payload, double now_s,
+void Monitor::on_command(std::string_view name, std::string_view payload, double now_s, bool retained,
                          std::vector<wire::OutMessage>& out) {
   ++counters_.commands;
   const wire::ParsedCommand parsed = wire::parse_command(name, payload);
@@ -100,8 +101,18 @@ void Monitor::on_command(std::string_view name, std::string_view payload, double
     publish(Kind::kReply, std::string(wire::kCommandReplyPath), wire::command_refused_json(name, now_s, parsed.alarm, why),
             out);
   };
+  // A retained command would act again at every connection: an operator's command is an
+  // event, never a state.
+  if (retained)
+    return refuse("retained command refused: commands are events, publish them with retain off (and clear the "
+                  "retained message with an empty retained publish on this topic)");
   if (!parsed.command) return refuse(parsed.refusal);
   const wire::AlarmCommand& c = *parsed.command;
+  {
+    CommandTarget target{engine_.find(c.alarm), std::nullopt};
+    if (const auto it = episode_first_id_.find(c.alarm); it != episode_first_id_.end()) target.episode_first_id = it->second;
+    if (std::string why = command_refusal(c, target, now_s, config_.commands); !why.empty()) return refuse(why);
+  }
   alarm::CommandResult result;
   switch (c.verb) {
     case wire::CommandVerb::kAck: result = engine_.acknowledge(c.alarm, now_s, c.by); break;
@@ -115,19 +126,32 @@ void Monitor::on_command(std::string_view name, std::string_view payload, double
 
 // Each transition on event/alarm (numbered, durable), then the alarm's state as it is now.
 void Monitor::emit(const std::vector<alarm::AlarmTransition>& transitions, std::vector<wire::OutMessage>& out) {
+  auto active = [](alarm::IsaState s) { return s == alarm::IsaState::kUnackActive || s == alarm::IsaState::kAckActive; };
   for (const alarm::AlarmTransition& t : transitions) {
     ++counters_.alarm_transitions;
+    if (active(t.to) && !active(t.from)) episode_first_id_[t.id] = t.event_id;
     alarms_changed_ = true;
-    out.push_back({Kind::kAlarmEvent, std::string(wire::kAlarmEventPath), wire::transition_payload(t), t.event_id});
+    const alarm::AlarmMarks& marks = evaluator_.marks(t.id);
+    out.push_back({Kind::kAlarmEvent, std::string(wire::kAlarmEventPath), wire::transition_payload(t, marks), t.event_id});
     if (const alarm::AlarmState* s = engine_.find(t.id))
-      out.push_back({Kind::kAlarmState, wire::alarm_state_path(t.id), wire::state_payload(*s), std::nullopt});
+      out.push_back({Kind::kAlarmState, wire::alarm_state_path(t.id), wire::state_payload(*s, marks), std::nullopt});
   }
+}
+
+void Monitor::report_daemon_condition(const std::string& part, bool present, const std::string& detail, double wall_s,
+                                      std::vector<wire::OutMessage>& out) {
+  const double now_s = clock(wall_s);
+  const alarm::AlarmId id = alarm::daemon_id(part);
+  if (!engine_.has(id)) return;
+  const alarm::OperatingContext ctx{estimators_.current().operating_state};
+  emit(engine_.update(id, present ? 1.0 : 0.0, now_s, ctx, detail), out);
 }
 
 std::vector<wire::OutMessage> Monitor::alarm_states() const {
   std::vector<wire::OutMessage> out;
   for (const alarm::AlarmState& s : engine_.all_states())
-    out.push_back({Kind::kAlarmState, wire::alarm_state_path(s.id), wire::state_payload(s), std::nullopt});
+    out.push_back({Kind::kAlarmState, wire::alarm_state_path(s.id), wire::state_payload(s, evaluator_.marks(s.id)),
+                   std::nullopt});
   return out;
 }
 
@@ -140,8 +164,19 @@ void Monitor::tick(double wall_s, std::vector<wire::OutMessage>& out) {
   ++counters_.ticks;
   const Estimates& e = estimators_.refresh(now_s, ingestor_);
   publish_estimates(e, now_s, out);
+  std::vector<alarm::AlarmId> published;  // states the transitions published
   evaluator_.evaluate(e, {scheduler_.latest(), scheduler_.last_submit_s()}, now_s, *start_s_,
-                      [&](std::vector<alarm::AlarmTransition>&& t) { emit(t, out); });
+                      [&](std::vector<alarm::AlarmTransition>&& t) {
+                        for (const auto& tr : t) published.push_back(tr.id);
+                        emit(t, out);
+                      });
+  // A mark (degraded, held) that changed without a transition: the retained state again.
+  for (const alarm::AlarmId& id : evaluator_.take_marks_changed()) {
+    if (std::find(published.begin(), published.end(), id) != published.end()) continue;
+    if (const alarm::AlarmState* s = engine_.find(id))
+      out.push_back({Kind::kAlarmState, wire::alarm_state_path(id), wire::state_payload(*s, evaluator_.marks(id)),
+                     std::nullopt});
+  }
   if (scheduler_.schedule(e, now_s)) ++counters_.predictions_submitted;
   take_prediction(now_s, out);
 }

@@ -60,6 +60,7 @@ ReplaySummary replay_log(const config::MonitorConfig& config, std::istream& log,
     if (!started) {
       started = true;
       clock_s = t;
+      summary.first_t_s = t;
       write_out(out, topics, clock_s, pending, outputs, summary);
     }
     // The clock never goes back, even if the log's receive times do.
@@ -69,7 +70,7 @@ ReplaySummary replay_log(const config::MonitorConfig& config, std::istream& log,
         monitor.on_message(topics.full(std::string(wire::kCommandPath) + c.name), c.payload, clock_s, pending);
     monitor.tick(clock_s, pending);
     for (Output* o : outputs) o->tick(clock_s, pending);
-    monitor.on_message(line.record.topic, line.record.payload, clock_s, pending);
+    monitor.on_message(line.record.topic, line.record.payload, clock_s, pending, line.record.retain.value_or(false));
     write_out(out, topics, clock_s, pending, outputs, summary);
     ++summary.records;
   }
@@ -77,6 +78,7 @@ ReplaySummary replay_log(const config::MonitorConfig& config, std::istream& log,
     // One last evaluation at the final message's time (later, every stream would be stale).
     monitor.tick(clock_s, pending);
     write_out(out, topics, clock_s, pending, outputs, summary);
+    summary.last_t_s = clock_s;
   }
   for (const wire::OutMessage& m : monitor.alarm_states()) {
     const nlohmann::json j = nlohmann::json::parse(m.payload, nullptr, false);
@@ -108,6 +110,8 @@ int run_replay(const config::MonitorConfig& config, const std::string& log_file,
   for (const std::string& note : s.notes) std::fprintf(stderr, "%s: %s\n", log_file.c_str(), note.c_str());
   std::fprintf(stderr, "replayed %zu messages (%zu bad lines); %zu published, %zu alarm transitions\n",
                s.records, s.bad_lines, s.published, s.alarm_transitions);
+  std::fprintf(stderr, "%.0f alarm transitions per hour of event time (%.1f min)\n", s.transitions_per_hour(),
+               (s.last_t_s - s.first_t_s) / 60);
   std::fprintf(stderr, "active alarms at the end: %zu\n", s.active_alarms.size());
   for (const std::string& a : s.active_alarms) std::fprintf(stderr, "  %s\n", a.c_str());
   if (!out) {

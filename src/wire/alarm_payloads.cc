@@ -11,7 +11,17 @@ using json::dump_payload;
 using json::number_or_null;
 using json::string_or_null;
 
-Json state_json(const alarm::AlarmState& s) {
+namespace {
+void add_marks(Json& j, const alarm::AlarmMarks& m, bool with_hold_details) {
+  j["degraded"] = string_or_null(m.degraded);
+  j["held"] = m.held;
+  if (!with_hold_details) return;
+  j["held_since"] = number_or_null(m.held_since_s);
+  j["held_reason"] = string_or_null(m.held_reason);
+}
+}  // namespace
+
+Json state_json(const alarm::AlarmState& s, const alarm::AlarmMarks& marks) {
   Json j = Json::object();
   j["type"] = alarm::type_name(s.id.type);
   j["subject"] = s.id.subject;
@@ -33,12 +43,15 @@ Json state_json(const alarm::AlarmState& s) {
   j["updated"] = number_or_null(s.updated_s);
   j["event_id"] = s.last_event_id;
   j["changed"] = number_or_null(s.last_change_s);
+  add_marks(j, marks, true);
   return j;
 }
 
-std::string state_payload(const alarm::AlarmState& s) { return dump_payload(state_json(s)); }
+std::string state_payload(const alarm::AlarmState& s, const alarm::AlarmMarks& marks) {
+  return dump_payload(state_json(s, marks));
+}
 
-Json transition_json(const alarm::AlarmTransition& t) {
+Json transition_json(const alarm::AlarmTransition& t, const alarm::AlarmMarks& marks) {
   Json j = Json::object();
   j["id"] = t.event_id;
   j["type"] = alarm::type_name(t.id.type);
@@ -56,9 +69,12 @@ Json transition_json(const alarm::AlarmTransition& t) {
   j["unit"] = t.unit;
   j["t"] = number_or_null(t.t_s);
   j["message"] = t.message;
+  add_marks(j, marks, false);
   return j;
 }
 
-std::string transition_payload(const alarm::AlarmTransition& t) { return dump_payload(transition_json(t)); }
+std::string transition_payload(const alarm::AlarmTransition& t, const alarm::AlarmMarks& marks) {
+  return dump_payload(transition_json(t, marks));
+}
 
 }  // namespace catenary::wire

@@ -37,6 +37,22 @@ ParsedCommand parse_command(std::string_view name, std::string_view payload) {
       return refuse("\"by\" must be a short string");
     c.by = by->get<std::string>();
   }
+  auto finite_number = [&](const char* key, std::optional<double>& into) {
+    const auto v = doc.find(key);
+    if (v == doc.end()) return true;
+    if (!v->is_number() || !std::isfinite(v->get<double>())) return false;
+    into = v->get<double>();
+    return true;
+  };
+  if (!finite_number("t", c.t_s)) return refuse("\"t\" must be the epoch time (s) the command was issued");
+  if (verb != CommandVerb::kUnshelve) {
+    if (!finite_number("since", c.since_s)) return refuse("\"since\" must be the episode's `since` (epoch s)");
+    if (const auto ev = doc.find("event_id"); ev != doc.end()) {
+      if (!ev->is_number_unsigned() || ev->get<std::uint64_t>() == 0)
+        return refuse("\"event_id\" must be the id (an integer >= 1) of a transition of the episode");
+      c.event_id = ev->get<std::uint64_t>();
+    }
+  }
   if (verb == CommandVerb::kShelve) {
     const auto d = doc.find("duration_s");
     if (d == doc.end() || !d->is_number() || !std::isfinite(d->get<double>()) || d->get<double>() <= 0)

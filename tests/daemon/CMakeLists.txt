@@ -35,3 +35,10 @@ set_tests_properties(daemon_install PROPERTIES TIMEOUT 120)
 catenary_test(shared_identity_tests
   SOURCES shared_identity_test.cc
   LIBS catenaryd_shared_identity catenary_test_broker nlohmann_json::nlohmann_json)
+
+# Secret files (mode checks, systemd credentials) and --check-config's TLS warning.
+catenary_test(secrets_tests
+  SOURCES secrets_test.cc
+  LIBS catenary::broker_options catenary_test_broker nlohmann_json::nlohmann_json)
+target_compile_definitions(secrets_tests PRIVATE CATENARYD_BINARY="$<TARGET_FILE:catenaryd>")
+add_dependencies(secrets_tests catenaryd)

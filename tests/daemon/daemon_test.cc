@@ -194,6 +194,43 @@ TEST_F(DaemonTest, PublishesStatusRaisesAlarmsTakesAnAckAndSaysOfflineOnStop) {
   EXPECT_TRUE(std::filesystem::exists(dir_.file("state/alarms.json")));
 }
 
+// A retained ack left on the broker (by a misconfigured SCADA, say) is never carried out: the
+// command subscription asks for no retained messages (MQTT 5 retain handling 2) and a retained
+// delivery would be refused. The alarm it names stays unacknowledged; a live ack then works.
+TEST_F(DaemonTest, ARetainedCommandOnTheBrokerIsNeverCarriedOut) {
+  MosquittoBroker broker;
+  ASSERT_TRUE(broker.start());
+  TestObserver obs(broker.port(), "obs-" + prefix_.substr(5));
+  ASSERT_TRUE(obs.subscribe(prefix_ + "/#", 1));
+  const std::string ack_topic = prefix_ + "/cmd/alarm/ack";
+  ASSERT_EQ(obs.publish(ack_topic, R"({"alarm":"sensor/winder-speed","by":"yesterday"})", 1, /*retain=*/true), 0);
+  ASSERT_TRUE(retained_payload(broker.port(), ack_topic, 5s));  // it is there for any new subscriber
+  const std::string config = write_config(test_config(broker.port(), prefix_, dir_.file("state")));
+  DaemonProcess d({"--config", config}, dir_.file("daemon.log"));
+  const std::string alarm_topic = prefix_ + "/alarm/sensor/winder-speed";
+  ASSERT_TRUE(obs.wait_for([&](const auto& m) { return m.topic == alarm_topic && parse(m.payload).value("active", false); },
+                           kWait))
+      << d.log();
+  // Several evaluations later it is still unacknowledged, and no command was carried out.
+  std::this_thread::sleep_for(2s);
+  const auto state = retained_payload(broker.port(), alarm_topic, 5s);
+  ASSERT_TRUE(state);
+  EXPECT_FALSE(parse(*state).value("acked", true)) << *state;
+  for (const auto& m : obs.received()) {
+    if (m.topic == prefix_ + "/event/command") {
+      EXPECT_FALSE(parse(m.payload).value("ok", false)) << m.payload;
+    }
+  }
+
+  ASSERT_EQ(obs.publish(ack_topic, R"({"alarm":"sensor/winder-speed","by":"now"})", 1), 0);
+  ASSERT_TRUE(obs.wait_for([&](const auto& m) {
+    const json j = parse(m.payload);
+    return m.topic == prefix_ + "/event/alarm" && j.value("cause", "") == "ack" && j.value("by", "") == "now";
+  }, kWait)) << d.log();
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(kWait), 0) << d.log();
+}
+
 TEST_F(DaemonTest, SigkillThenRestartKeepsAlarmStatesAndNeverReusesEventIds) {
   MosquittoBroker broker;
   ASSERT_TRUE(broker.start());

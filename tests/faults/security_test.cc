@@ -112,12 +112,15 @@ TEST_F(SecurityTest, PasswordsAndAnAclLetOnlyTheOperatorCommand) {
   ASSERT_TRUE(broker.start(&error)) << error;
 
   write_text(dir_.file("daemon.pw"), "daemon-secret\n");
+  const auto owner_only = std::filesystem::perms::owner_read | std::filesystem::perms::owner_write;
+  std::filesystem::permissions(dir_.file("daemon.pw"), owner_only);
   json c = daemon_config(broker.port(), prefix, state_dir("state"));
   c["broker"]["username"] = "catenaryd";
   c["broker"]["password_file"] = dir_.file("daemon.pw");
   DaemonProcess d({"--config", write_config(c, "catenaryd.json")}, dir_.file("daemon.log"));
   // A wrong password: refused by the broker, logged, retried.
   write_text(dir_.file("wrong.pw"), "not-the-password\n");
+  std::filesystem::permissions(dir_.file("wrong.pw"), owner_only);
   const std::string other_prefix = unique_prefix();
   json wc = daemon_config(broker.port(), other_prefix, state_dir("wrong-state"));
   wc["broker"]["username"] = "catenaryd";

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "hoist_configs.h"
 
 namespace catenary::service {
@@ -129,6 +131,78 @@ TEST(AlarmEvaluator, SensorsAfterTheGraceAndNoDeflectionFromAFaultySensor) {
   EXPECT_EQ(*ev.value(alarm::sensor_id("winder-position")), 0.0);
   EXPECT_EQ(*ev.value(alarm::sensor_id("sheave-4-deflection")), 1.0);
   EXPECT_FALSE(ev.value(alarm::sheave_deflection_id(4)));
+}
+
+// A worn groove stays worn while the wheels stand: its deflection alarm keeps its state
+// through a stop (held, marked so, no transition) and only the next observation clears it.
+// An alarm type that does not persist unobserved, configured to mean something only while
+// steady, is still suppressed at the stop.
+TEST(AlarmEvaluator, DeflectionIsHeldThroughAStopAndClearedOnlyByAnObservation) {
+  config::MonitorConfig c = testing::paper_monitor_config();
+  for (auto& r : c.rules)
+    if (r.id.type == alarm::AlarmType::kImbalance) r.meaningful_in = {alarm::OperatingState::kSteady};
+  Evaluation ev{c};
+  const alarm::AlarmId worn = alarm::sheave_deflection_id(4);
+  Estimates e = steady_estimates(c, {1.2, 0.95, 0.93, 0.92});  // rope 1 at 20 %: active
+  e.state_source = StateSource::kSpeed;
+  e.sheaves[3].deflection.valid = true;
+  e.sheaves[3].deflection.amplitude_mm = 3.0;  // over the 2 mm limit; on-delay 10 s
+  for (int i = 0; i <= 12; ++i) ev.run(e, {}, kT0 + i, kT0 - 100);
+  ASSERT_TRUE(ev.engine.state(worn).active);
+  ASSERT_TRUE(ev.engine.state(alarm::imbalance_id(1)).active);
+  const double since = *ev.engine.state(worn).since_s;
+  EXPECT_FALSE(ev.evaluator.marks(worn).held);
+  EXPECT_TRUE(ev.evaluator.marks(worn).degraded.empty());
+  ev.evaluator.take_marks_changed();
+
+  // The stop: no deflection can be measured (the estimate is not valid either).
+  ev.transitions.clear();
+  e.operating_state = alarm::OperatingState::kStopped;
+  e.rotation.state = estimate::OperatingState::kStopped;
+  e.sheaves[3].deflection.valid = false;
+  for (int i = 13; i <= 120; ++i) ev.run(e, {}, kT0 + i, kT0 - 100);
+  for (const auto& t : ev.transitions) EXPECT_NE(t.id, worn) << "held, yet " << alarm::isa_state_name(t.to);
+  EXPECT_TRUE(ev.engine.state(worn).active);
+  EXPECT_EQ(*ev.engine.state(worn).since_s, since);
+  EXPECT_TRUE(ev.evaluator.marks(worn).held);
+  EXPECT_EQ(ev.evaluator.marks(worn).held_since_s.value_or(0), kT0 + 13);
+  EXPECT_NE(ev.evaluator.marks(worn).held_reason.find("stopped"), std::string::npos);
+  const auto changed = ev.evaluator.take_marks_changed();
+  EXPECT_NE(std::find(changed.begin(), changed.end(), worn), changed.end());
+  // Suppressed by design: the imbalance rule here means something only while steady.
+  EXPECT_TRUE(ev.engine.state(alarm::imbalance_id(1)).suppressed);
+  EXPECT_FALSE(ev.evaluator.marks(alarm::imbalance_id(1)).held);
+
+  // The next trip observes a repaired groove: released at once, cleared after the off-delay.
+  ev.transitions.clear();
+  e.operating_state = alarm::OperatingState::kSteady;
+  e.rotation.state = estimate::OperatingState::kSteady;
+  e.sheaves[3].deflection.valid = true;
+  e.sheaves[3].deflection.amplitude_mm = 1.0;
+  ev.run(e, {}, kT0 + 121, kT0 - 100);
+  EXPECT_FALSE(ev.evaluator.marks(worn).held);
+  EXPECT_TRUE(ev.engine.state(worn).active);  // the off-delay (30 s) runs
+  for (int i = 122; i <= 160; ++i) ev.run(e, {}, kT0 + i, kT0 - 100);
+  EXPECT_FALSE(ev.engine.state(worn).active);
+}
+
+// Without a current speed stream every primary alarm is still evaluated, marked degraded;
+// a sensor alarm is not a primary alarm and carries no mark.
+TEST(AlarmEvaluator, PrimaryAlarmsFromTheFallbackStateAreMarkedDegraded) {
+  const config::MonitorConfig c = testing::paper_monitor_config();
+  Evaluation ev{c};
+  Estimates e = steady_estimates(c, {1.2, 0.95, 0.93, 0.92});
+  e.state_source = StateSource::kFallback;
+  e.degraded = "no current speed stream: the state comes from the groove spectrum";
+  e.sheaves[3].deflection.valid = true;
+  e.sheaves[3].deflection.amplitude_mm = 3.0;
+  for (int i = 0; i <= 12; ++i) ev.run(e, {}, kT0 + i, kT0 - 100);
+  EXPECT_TRUE(ev.engine.state(alarm::sheave_deflection_id(4)).active);
+  EXPECT_TRUE(ev.engine.state(alarm::imbalance_id(1)).active);
+  const std::string why = ev.evaluator.marks(alarm::sheave_deflection_id(4)).degraded;
+  EXPECT_NE(why.find("no current speed stream"), std::string::npos) << why;
+  EXPECT_EQ(ev.evaluator.marks(alarm::imbalance_id(1)).degraded, why);
+  EXPECT_TRUE(ev.evaluator.marks(alarm::model_id()).degraded.empty());
 }
 
 }  // namespace

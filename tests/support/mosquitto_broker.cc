@@ -126,6 +126,9 @@ std::optional<TestPki> make_test_pki(const std::string& dir, const std::string& 
       return std::nullopt;
     }
   }
+  // Private keys for the owner only, as catenaryd requires of its key file.
+  for (const std::string& key : {pki.ca_key, pki.server_key, pki.client_key})
+    std::filesystem::permissions(key, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
   return pki;
 }
 

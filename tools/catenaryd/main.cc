@@ -30,9 +30,16 @@ int check_config(const std::string& file) {
   catenary::json::Problems problems;
   catenary::daemon::check_client_options(catenary::daemon::client_options(config->broker), problems);
   std::string why;
-  if (!config->broker.password_file.empty() &&
-      !catenary::mqtt::read_password_file(config->broker.password_file, &why))
-    problems.add("/broker/password_file", why);
+  const auto& broker = config->broker;
+  if (!broker.password_file.empty()) {
+    if (why = catenary::daemon::secret_file_problem(broker.password_file, "password file"); !why.empty())
+      problems.add("/broker/password_file", why);
+    else if (!catenary::mqtt::read_password_file(broker.password_file, &why))
+      problems.add("/broker/password_file", why);
+  }
+  if (!broker.tls.key_file.empty())
+    if (why = catenary::daemon::secret_file_problem(broker.tls.key_file, "TLS key file"); !why.empty())
+      problems.add("/broker/tls/key_file", why);
   if (!problems.empty()) {
     std::cerr << problems.text(file);
     return kExitUsage;
@@ -40,6 +47,10 @@ int check_config(const std::string& file) {
   // Several hoists on one box: another configuration beside this one must not share its
   // client id, prefix or state directory (warnings, not errors).
   for (const auto& w : catenary::tools::shared_identity_warnings(file, *config)) std::cerr << w << '\n';
+  if (broker.tls.insecure_skip_verify)
+    std::cerr << file << ": /broker/tls/insecure_skip_verify: warning: the broker's certificate and host name "
+                 "are NOT verified: anyone on the path can impersonate the broker and read or forge alarms; "
+                 "only for a lab (set it to false and give tls/ca_file)\n";
   const auto& m = config->monitor;
   std::cout << file << ": ok: hoist " << m.hoist.site << "/" << m.hoist.hoist << " (" << m.hoist.rope_count()
             << " ropes), prefix " << m.topic_prefix << ", broker " << config->broker.host << ":"

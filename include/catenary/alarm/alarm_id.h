@@ -18,6 +18,7 @@ enum class AlarmType {
   kSensor,      // subject <channel>, e.g. sheave-4-deflection: stale, gapped, stuck, out of range
   kModel,       // subject prediction: predictions stale or failed
   kForecast,    // subject rope-<k>: the history's forecast sees the rope's b reach resonance soon
+  kDaemon,      // subject <part>, e.g. commands: the service itself cannot do part of its job
 };
 
 // "collision", "amplitude", ... as in topics.
@@ -46,6 +47,7 @@ AlarmId equalizer_id(int k);        // cylinder-<k>
 AlarmId sensor_id(const std::string& channel);  // e.g. sheave-4-deflection
 AlarmId model_id();                 // model/prediction
 AlarmId forecast_id(int k);         // forecast/rope-<k>
+AlarmId daemon_id(const std::string& part);  // daemon/<part>, e.g. daemon/commands
 
 // Checks that a subject has the contract's form for its type (e.g. collision subjects are
 // catenary-<k>-<k+1> with k >= 1; sensor channels are lower-case letters, digits and '-').

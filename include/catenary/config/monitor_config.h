@@ -49,6 +49,20 @@ struct EstimationConfig {
   OptionProblems problems() const;
 };
 
+// How operator commands (cmd/...) are checked before they act (docs/interface.md
+// "Commands"): a retained command is always refused.
+struct CommandConfig {
+  // A command whose "t" is more than this before (or after) the clock is refused: a command
+  // queued at the broker while the service was away must not act on a later episode.
+  // 0 turns the check off.
+  double max_age_s = 60;
+  // When true, every command must carry "t", and every ack and shelve must name the episode
+  // it means ("event_id" or "since"). When false, those fields are checked when present.
+  bool strict = false;
+
+  OptionProblems problems() const;
+};
+
 struct MonitorConfig {
   HoistDescription hoist;
   std::string topic_prefix;              // e.g. catenary/yaoqiao/main
@@ -58,6 +72,7 @@ struct MonitorConfig {
   wire::DecodeOptions decode;
   EstimationConfig estimation;
   PredictionConfig prediction;
+  CommandConfig commands;
   std::vector<alarm::AlarmRule> rules;   // one per alarm identity of the hoist
   // "wall" (false, default): the clock for staleness and alarm times is the caller's (the
   // wall clock live). "event" (true): it runs ahead to the newest sample time when the

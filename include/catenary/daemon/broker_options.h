@@ -17,18 +17,26 @@ namespace catenary::daemon {
 // backoff, payload limit, TLS. No will, subscriptions or password yet.
 mqtt::Options client_options(const config::BrokerConfig& broker);
 
+// Empty when the secret file `path` (a password, a TLS private key) is readable or writable by
+// its owner only; otherwise what is wrong and the fix ("chmod 600 ...", or LoadCredential=),
+// naming it as `what`. A file that cannot be examined is left to the reader's message.
+std::string secret_file_problem(const std::string& path, const std::string& what);
+
 // The password: from `password_file` when set; otherwise, when options.username is set and
 // systemd passed credentials, from the credential `mqtt-password`; otherwise none. False
-// with `error` when a file cannot be read.
+// with `error` when a file cannot be read or is open to group or others
+// (secret_file_problem).
 bool load_password(mqtt::Options& options, const std::string& password_file, std::string* error);
 
 // Adds what the file does not hold: the password (broker.password_file, or the systemd
 // credential `mqtt-password` when a username is configured and systemd passed credentials),
-// the status will and online payload on `status_topic`, and the subscriptions (QoS 1). False
-// with `error` when the password cannot be read.
+// the status will and online payload on `status_topic`, and the subscriptions (QoS 1; the
+// one equal to `command_filter` with retain handling "do not send": a retained command is
+// never delivered to the service). False with `error` when the password cannot be read, or
+// the password or the TLS key file is open to group or others.
 bool complete_client_options(mqtt::Options& options, const config::BrokerConfig& broker,
                              const std::string& status_topic, const std::vector<std::string>& subscriptions,
-                             double now_s, std::string* error);
+                             double now_s, std::string* error, const std::string& command_filter = {});
 
 // mqtt::Options::validate on `options`, each problem added to `problems` at its key path
 // below /broker (e.g. "/broker/tls/ca_file: ..."). True when there was none.

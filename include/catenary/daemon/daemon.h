@@ -106,12 +106,17 @@ class Daemon {
   // on the network thread before publish() returns).
   std::mutex delivery_mutex_;
   std::map<int, std::uint64_t> in_flight_;  // mid -> event id
+  // SUBACKs from the network thread, taken by the loop (a refused command subscription
+  // raises daemon/commands).
+  std::mutex suback_mutex_;
+  std::vector<mqtt::SubscribeResult> subacks_;
 
   std::unique_ptr<mqtt::MqttClient> client_;  // last: its network thread uses the above
 
   std::atomic<bool> stop_requested_{false};
   std::atomic<bool> reload_requested_{false};
   std::atomic<bool> connected_event_{false};    // set by on_connected, taken by the loop
+  void take_subacks(std::vector<wire::OutMessage>& out);
   std::atomic<std::uint64_t> delivery_failures_{0};
   std::atomic<std::uint64_t> outbox_mark_failures_{0};
   Counters counters_;

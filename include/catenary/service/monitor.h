@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -49,9 +50,16 @@ class Monitor {
   std::vector<std::string> subscriptions() const;
 
   // One message received at now_s (epoch s). Sensor data is decoded, checked and fed to the
-  // estimators; commands (cmd/alarm/ack, cmd/alarm/shelve, cmd/alarm/unshelve) act on alarms.
+  // estimators; commands (cmd/alarm/ack, cmd/alarm/shelve, cmd/alarm/unshelve) act on alarms
+  // unless command_check.h refuses them. `retained`: the broker sent the message from its
+  // retained store (MQTT's retain flag on delivery): a retained command is refused.
   void on_message(std::string_view topic, std::string_view payload, double now_s,
-                  std::vector<wire::OutMessage>& out);
+                  std::vector<wire::OutMessage>& out, bool retained = false);
+
+  // A condition of the service itself (alarm daemon/<part>, e.g. "commands": the broker
+  // refused the command subscription), present or clear at now_s, with why.
+  void report_daemon_condition(const std::string& part, bool present, const std::string& detail, double now_s,
+                               std::vector<wire::OutMessage>& out);
 
   // Periodic work: every publish interval of now_s it estimates, evaluates health and alarms,
   // submits predictions and applies finished ones. Call it at least that often.
@@ -71,7 +79,7 @@ class Monitor {
   const wire::Topics& topics() const { return topics_; }
 
  private:
-  void on_command(std::string_view name, std::string_view payload, double now_s,
+  void on_command(std::string_view name, std::string_view payload, double now_s, bool retained,
                   std::vector<wire::OutMessage>& out);
   void publish_estimates(const Estimates& estimates, double now_s, std::vector<wire::OutMessage>& out);
   void take_prediction(double now_s, std::vector<wire::OutMessage>& out);
@@ -97,6 +105,8 @@ class Monitor {
   std::optional<double> start_s_;
   std::optional<double> last_tick_s_;
   bool alarms_changed_ = false;
+  // Per alarm, the id of the transition that began its current episode (command_check.h).
+  std::map<alarm::AlarmId, std::uint64_t> episode_first_id_;
   MonitorCounters counters_;
 };
 

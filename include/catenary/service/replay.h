@@ -18,6 +18,12 @@ struct ReplaySummary {
   size_t bad_lines = 0;         // lines that were not log records (reported, skipped)
   size_t published = 0;         // messages the service would have published
   size_t alarm_transitions = 0;
+  double first_t_s = 0, last_t_s = 0;     // the log's first and last receive times (event time)
+  // Alarm transitions per hour of event time (the EEMUA 191 measure of an alarm rate); 0 for
+  // a log shorter than a second.
+  double transitions_per_hour() const {
+    return last_t_s - first_t_s >= 1 ? double(alarm_transitions) * 3600 / (last_t_s - first_t_s) : 0;
+  }
   std::vector<std::string> active_alarms;  // "<type>/<subject> <severity> <state>" at the end
   std::vector<std::string> notes;          // bad lines with their numbers, restore notes
 };

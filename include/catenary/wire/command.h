@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -23,11 +24,16 @@ enum class CommandVerb { kAck, kShelve, kUnshelve };
 // cmd/alarm/ack {"alarm": "<type>/<subject>", "by": "name"}
 // cmd/alarm/shelve {"alarm", "duration_s": s > 0, "by"}
 // cmd/alarm/unshelve {"alarm", "by"}
+// Each may carry "t" (epoch s it was issued); ack and shelve may name the episode they mean,
+// "event_id" (the id of one of its transitions) or "since" (its `since`).
 struct AlarmCommand {
   CommandVerb verb = CommandVerb::kAck;
   alarm::AlarmId alarm;
   std::string by = "operator";        // when "by" is absent
   double duration_s = 0;              // shelve only
+  std::optional<double> t_s;          // when it was issued
+  std::optional<std::uint64_t> event_id;  // the episode named by a transition's id
+  std::optional<double> since_s;          // ... or by its `since`
 };
 
 // A command, or why it is refused (`refusal`); `alarm` holds the alarm's text once it was
