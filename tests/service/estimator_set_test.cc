@@ -117,7 +117,11 @@ TEST(EstimatorSet, WithoutSpeedTheRotationComesFromTheGrooves) {
   Cruise cruise{config, 7.0, {0.2, 0.4, 0.8, 1.6, 2.4, 3.0}, std::vector<double>(6, 8.0)};
   cruise.with_speed = false;
   const Estimates& e = cruise.run(30);
-  EXPECT_EQ(e.operating_state, alarm::OperatingState::kUnknown);
+  // No speed stream: the operating state is the fallback's (a constant rotation in the
+  // groove spectrum is a steady cruise), and says so.
+  EXPECT_EQ(e.state_source, StateSource::kFallback);
+  EXPECT_EQ(e.operating_state, alarm::OperatingState::kSteady);
+  EXPECT_FALSE(e.degraded.empty());
   ASSERT_TRUE(e.spectrum_rotation_hz);
   // The spectrum's interpolated peak of a noise-free signal: 0.2 %.
   EXPECT_NEAR(*e.spectrum_rotation_hz / (7.0 / (2 * kPi * 2.8)), 1.0, 0.002);
