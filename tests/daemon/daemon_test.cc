@@ -323,7 +323,7 @@ TEST_F(DaemonTest, EventsRaisedWhileTheBrokerIsDownArriveAfterItReturnsEvenAcros
   {
     TestObserver states(broker.port(), "states-" + prefix_.substr(5));
     ASSERT_TRUE(states.subscribe(prefix_ + "/alarm/#", 1));
-    ASSERT_TRUE(eventually([&] { return states.received().size() >= 41; }, kWait));  // the paper's hoist: 41 alarms
+    ASSERT_TRUE(eventually([&] { return states.received().size() >= 42; }, kWait));  // the paper's hoist: 42 alarms
     for (const auto& m : states.received()) max_id = std::max(max_id, parse(m.payload).value("event_id", std::uint64_t{0}));
   }
   ASSERT_GE(max_id, 10u);  // one transition per required sensor channel at least
