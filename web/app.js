@@ -425,20 +425,80 @@ function renderGrooves() {
 }
 
 // ---------- history ----------
+// The trip history (GET /api/history): b per rope and a_2 per groove against the trip number,
+// the forecast after the newest trip. Fetched when the view opens and at most every 5 s.
+let historyFetchedS = 0;
 async function renderHistory() {
+  historyFetchedS = Date.now() / 1000;
   const r = await api('/api/history');
   const box = $('history-state');
-  const tbl = $('history-table');
+  const body = $('history-body');
   if (r.status !== 200 || !r.body.available) {
     box.textContent = `No history: ${r.body.reason || r.body.error || 'not available'}.`;
-    tbl.hidden = true;
+    body.hidden = true;
     return;
   }
-  box.textContent = `${r.body.trips.length} trips`;
-  tbl.hidden = false;
-  const tb = tbl.tBodies[0];
+  const h = r.body;
+  const trips = h.trips || [];
+  box.textContent = `${trips.length} trips (${trips.length ? `${trips[0].id}–${trips[trips.length - 1].id}` : 'none'}), ` +
+    `baseline trips ${(h.baseline || []).join(', ') || 'none'}; ${h.file}`;
+  body.hidden = false;
+  const x0 = trips.length ? trips[0].id : 0, x1 = trips.length ? trips[trips.length - 1].id : 1;
+  const ropes = new Set(); const grooves = new Set();
+  for (const t of trips) { for (const p of t.ropes) ropes.add(p.rope); for (const g of t.grooves) grooves.add(g.wheel); }
+  const forecast = h.forecast && h.forecast.ropes ? h.forecast.ropes : [];
+
+  // b per trip, the regulation's band and each rope's resonance b ahead.
+  const bds = [...ropes].sort((a, b) => a - b).map((k, i) => ({
+    label: `rope ${k}#`, borderColor: COLORS[i % COLORS.length], showLine: true, pointRadius: 3, borderWidth: 1.5,
+    data: trips.map((t) => { const p = t.ropes.find((q) => q.rope === k); return p && typeof p.b_mean === 'number' ? { x: t.id, y: p.b_mean } : null; })
+      .filter((p) => p),
+  }));
+  const lim = forecast.find((f) => typeof f.limit_b === 'number');
+  const limPct = lim ? Math.abs(lim.limit_b - 1) * 100 : 10;
+  bds.push(hline(`limit ±${fmt(limPct, 1)} %`, 1 + limPct / 100, x0, x1, '#c62828'));
+  bds.push(hline('', 1 - limPct / 100, x0, x1, '#c62828'));
+  for (const f of forecast)
+    if (typeof f.resonance_b === 'number') bds.push(hline(`rope ${f.rope}# resonance b ${fmt(f.resonance_b, 3)}`, f.resonance_b, x0, x1, '#6a1b9a', [2, 3]));
+  chart('history-b-chart', { type: 'scatter', data: { datasets: bds },
+    options: { scales: { x: axis('trip (number)'), y: axis('b = T_k / mean T (1)') },
+               plugins: { legend: { labels: { filter: (i) => i.text !== '' } } } } });
+
+  // a_2 per groove per trip against the groove deflection limit.
+  const gds = [...grooves].sort().map((g, i) => ({
+    label: g === 'drum' ? 'drum a2 (mm)' : `sheave ${g.slice(7)}# a2 (mm)`, borderColor: COLORS[i % COLORS.length], showLine: true,
+    pointRadius: 3, borderWidth: 1.5,
+    data: trips.map((t) => { const w = t.grooves.find((q) => q.wheel === g); return w && typeof w.a2_mm === 'number' ? { x: t.id, y: w.a2_mm } : null; })
+      .filter((p) => p),
+  }));
+  let glimit = null;
+  for (const t of trips) for (const w of t.grooves) if (typeof w.limit_mm === 'number') glimit = w.limit_mm;
+  if (glimit === null && S.hoist) glimit = S.hoist.groove_deflection_limit_mm;
+  if (typeof glimit === 'number') gds.push(hline(`groove limit ${glimit} mm`, glimit, x0, x1, '#c62828'));
+  chart('history-a2-chart', { type: 'scatter', data: { datasets: gds },
+    options: { scales: { x: axis('trip (number)'), y: axis('2nd harmonic amplitude (mm)', { min: 0 }) } } });
+
+  const fb = $('history-forecast').tBodies[0];
+  fb.replaceChildren();
+  for (const f of forecast) {
+    const warn = typeof f.trips_to_resonance === 'number' && typeof h.warn_trips === 'number' && f.trips_to_resonance <= h.warn_trips;
+    const td = (field, text) => el('td', { class: 'num', 'data-field': field, text });
+    fb.append(el('tr', { 'data-rope': String(f.rope), class: warn ? 'warn' : '' }, el('td', { text: `${f.rope}#` }),
+      td('b', fmt(f.b, 3)), td('b_per_trip', fmt(f.b_per_trip, 4)), td('resonance_b', fmt(f.resonance_b, 3)),
+      el('td', { text: f.resonance || '–' }),
+      td('trips_to_resonance', typeof f.trips_to_resonance === 'number' ? `${fmt(f.trips_to_resonance, 1)} ± ${fmt(f.trips_to_resonance_sigma, 1)}` : '–'),
+      td('hours_to_resonance', fmt(f.hours_to_resonance, 2)), td('trips_to_limit', fmt(f.trips_to_limit, 1)),
+      el('td', { text: (warn ? 'forecast warning; ' : '') + (f.reason || '') })));
+  }
+  const tb = $('history-table').tBodies[0];
   tb.replaceChildren();
-  for (const t of r.body.trips) tb.append(el('tr', {}, el('td', { text: String(t.id ?? '') }), el('td', { text: timeText(t.start) }), el('td', { text: t.summary || '' })));
+  for (const t of trips) {
+    const bs = t.ropes.map((p) => fmt(p.b_mean, 3)).join(' / ');
+    const ds = t.ropes.map((p) => (typeof p.d_b === 'number' ? (p.d_b >= 0 ? '+' : '') + fmt(p.d_b, 3) : '–')).join(' / ');
+    tb.append(el('tr', { 'data-trip': String(t.id) }, el('td', { text: String(t.id) }), el('td', { text: timeText(t.end_t) }),
+      el('td', { text: t.direction || '–' }), el('td', { text: t.load || '–' }), el('td', { class: 'num', text: fmt(t.cruise_speed_m_per_s, 2) }),
+      el('td', { class: 'num', text: bs }), el('td', { class: 'num', text: ds }), el('td', { text: (t.alarms_raised || []).join(', ') || '–' })));
+  }
 }
 
 // ---------- views ----------
@@ -466,6 +526,7 @@ function render() {
     if (S.view === 'amplitude') renderAmplitude();
     if (S.view === 'tension') renderTension();
     if (S.view === 'grooves') renderGrooves();
+    if (S.view === 'history' && Date.now() / 1000 - historyFetchedS > 5) renderHistory();
     document.body.dataset.updated = String(Date.now());
   });
 }

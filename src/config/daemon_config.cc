@@ -318,7 +318,56 @@ void read_alarms(ObjectReader& top, MonitorConfig& c) {
   }
 }
 
+// The history section; its forecast warnings join the alarm rules (one per rope).
+void read_history(ObjectReader& top, const std::filesystem::path& base, const std::string& state_dir,
+                  DaemonConfig& c) {
+  ObjectReader h = top.object("history", false);
+  HistoryConfig& hc = c.history;
+  hc.enabled = h.boolean("enabled", false).value_or(false);
+  hc.path = resolve(base, h.string("path", false).value_or(""));
+  if (hc.path.empty()) hc.path = (std::filesystem::path(state_dir) / "history.sqlite").string();
+  if (h.has("retention_days")) hc.retention_days = h.number("retention_days", Range::any());
+  if (h.has("retention_mib")) hc.retention_mib = h.number("retention_mib", Range::any());
+  hc.baseline_trips = h.integer("baseline_trips", 0, 1000, false).value_or(hc.baseline_trips);
+  hc.forecast_warn_trips = h.number_or("forecast_warn_trips", hc.forecast_warn_trips, Range::any());
+  hc.forecast_window_trips = h.integer("forecast_window_trips", 3, 10000, false).value_or(hc.forecast_window_trips);
+  hc.forecast_min_trips = h.integer("forecast_min_trips", 3, 10000, false).value_or(hc.forecast_min_trips);
+  h.finish();
+  add_option_problems(hc.problems(), "/history", {}, top.problems());
+  if (hc.enabled) add_forecast_rules(c);
+}
+
 }  // namespace
+
+void add_forecast_rules(DaemonConfig& c) {
+  c.history.enabled = true;
+  for (const AlarmRule& r : c.monitor.rules)
+    if (r.id.type == alarm::AlarmType::kForecast) return;  // once
+  // A low alarm on the trips to resonance, evaluated once per trip (when estimate/forecast
+  // comes): meaningful in every operating state; half a trip of deadband.
+  for (int k = 1; k <= c.monitor.hoist.rope_count(); ++k) {
+    AlarmRule r;
+    r.id = alarm::forecast_id(k);
+    r.description = "rope " + std::to_string(k) + "# forecast to reach resonance";
+    r.unit = "trips";
+    r.direction = alarm::LimitDirection::kLow;
+    r.warning = c.history.forecast_warn_trips;
+    r.deadband = 0.5;
+    c.monitor.rules.push_back(r);
+  }
+}
+
+OptionProblems HistoryConfig::problems() const {
+  OptionProblems out;
+  if (retention_days) check_range(out, "retention_days", *retention_days, 0, 1e6, true);
+  if (retention_mib) check_range(out, "retention_mib", *retention_mib, 0, 1e6, true);
+  if (baseline_trips < 0 || baseline_trips > 1000) out.push_back({"baseline_trips", "expected an integer in [0, 1000]"});
+  check_range(out, "forecast_warn_trips", forecast_warn_trips, 0, 1e5, true);
+  if (forecast_window_trips < 3) out.push_back({"forecast_window_trips", "expected an integer >= 3"});
+  if (forecast_min_trips < 3 || forecast_min_trips > forecast_window_trips)
+    out.push_back({"forecast_min_trips", "expected an integer in [3, forecast_window_trips]"});
+  return out;
+}
 
 void add_option_problems(const OptionProblems& found, const std::string& base_path,
                          const std::vector<std::pair<std::string, std::string>>& keys,
@@ -363,6 +412,7 @@ std::optional<DaemonConfig> read_daemon_config(const nlohmann::json& doc, const 
   read_prediction(top, m);
   read_alarms(top, m);
   c.state_dir = resolve(base, top.string("state_dir", false).value_or("/var/lib/catenaryd"));
+  read_history(top, base, c.state_dir, c);
   c.log_level = top.choice("log_level", {"trace", "debug", "info", "warn", "error"}, false).value_or("info");
   m.event_clock = top.choice("clock", {"wall", "event"}, false).value_or("wall") == "event";
   top.value("web");  // catenary-web's section (docs/web.md): read by catenary-web, tolerated here

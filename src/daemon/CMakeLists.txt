@@ -14,6 +14,7 @@ target_compile_definitions(catenary_broker_options PRIVATE CATENARY_VERSION="${C
 
 add_library(catenary_daemon
   daemon.cc
+  history_options.cc
   journal_log.cc
   reload.cc
   signals.cc
@@ -21,7 +22,7 @@ add_library(catenary_daemon
 add_library(catenary::daemon ALIAS catenary_daemon)
 target_include_directories(catenary_daemon PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
 target_link_libraries(catenary_daemon
-  PUBLIC catenary::service catenary::config catenary::broker_options catenary::mqtt catenary::alarm_store
+  PUBLIC catenary::service catenary::config catenary::history catenary::broker_options catenary::mqtt catenary::alarm_store
          spdlog::spdlog Threads::Threads
   PRIVATE PkgConfig::SYSTEMD catenary_warnings)
 target_compile_definitions(catenary_daemon PRIVATE CATENARY_VERSION="${CATENARY_VERSION}")

@@ -10,6 +10,8 @@
 #include <spdlog/spdlog.h>
 
 #include "catenary/daemon/broker_options.h"
+#include "catenary/daemon/history_options.h"
+#include "catenary/history/history_output.h"
 #include "catenary/daemon/journal_log.h"
 #include "catenary/daemon/signals.h"
 
@@ -107,6 +109,17 @@ bool Daemon::init(const std::string& config_file, std::string* error, int* exit_
     }
   }
   monitor_->reserve_event_ids_through(outbox_->max_id());
+
+  // The trip history (docs/history.md), when configured: <state dir>/history.sqlite.
+  if (config_->history.enabled) {
+    auto history = history::HistoryOutput::open(history_options(*config_), &why);
+    if (!history) {
+      *error = "cannot open the trip history: " + why;
+      return false;
+    }
+    logger_->info("trip history in {}", config_->history.path);
+    outputs_.push_back(std::move(history));
+  }
   if (outbox_->pending_count() > 0)
     logger_->info("{} alarm events from an earlier run are pending: published on connection",
                   outbox_->pending_count());
@@ -199,10 +212,23 @@ void Daemon::handle(std::vector<OutMessage>& out, double now_s) {
   for (const auto& o : outputs_) o->consume(out, now_s, more);
   out.clear();
   if (more.empty()) return;
+  // The pipeline reads some answers back (the forecast's warnings): published with them.
+  std::vector<OutMessage> alarms;
+  monitor_->read_back(more, now_s, alarms);
+  for (OutMessage& m : alarms) more.push_back(std::move(m));
   publish_natively(more);
   std::vector<OutMessage> again;
   for (const auto& o : outputs_) o->consume(more, now_s, again);
   if (!again.empty()) logger_->error("{} messages answered to answers of outputs: dropped", again.size());
+}
+
+// A command an output serves itself (cmd/history/baseline): true when one took it.
+bool Daemon::output_command(std::string_view topic, std::string_view payload, double now_s, std::vector<OutMessage>& out) {
+  const auto name = monitor_->topics().command_name(topic);
+  if (!name) return false;
+  for (const auto& o : outputs_)
+    if (o->command(*name, payload, now_s, out)) return true;
+  return false;
 }
 
 // Commands from the outputs go through the pipeline's own command path (cmd/<name>).
@@ -321,7 +347,8 @@ int Daemon::run() {
         while (predictor_->busy() && !stop_signalled()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
         monitor_->poll_predictions(received, out);
       }
-      monitor_->on_message(msg->topic, msg->payload, epoch_s(msg->received), out);
+      if (!output_command(msg->topic, msg->payload, epoch_s(msg->received), out))
+        monitor_->on_message(msg->topic, msg->payload, epoch_s(msg->received), out);
       handle(out, epoch_s(msg->received));
       msg = handled + 1 < kMaxMessagesPerIteration ? client_->pop_message(std::chrono::milliseconds(0)) : std::nullopt;
     }

@@ -38,6 +38,21 @@ bool same_connection(const mqtt::Options& a, const mqtt::Options& b) {
 void Daemon::reload() {
   ++counters_.reloads;
   logger_->info("SIGHUP: reloading {}", config_->file);
+  // The trip history is opened at start: its section (but the warning threshold) takes effect
+  // at the next start, and the forecast rules follow the history that runs.
+  auto keep_history_section = [this](config::DaemonConfig& next, const config::DaemonConfig& running) {
+    const auto& a = next.history;
+    const auto& b = running.history;
+    if (a.enabled != b.enabled || a.path != b.path || a.retention_days != b.retention_days ||
+        a.retention_mib != b.retention_mib || a.baseline_trips != b.baseline_trips ||
+        a.forecast_window_trips != b.forecast_window_trips || a.forecast_min_trips != b.forecast_min_trips)
+      logger_->warn("the history section changed: takes effect at the next start");
+    const double warn_trips = next.history.forecast_warn_trips;
+    next.history = running.history;
+    next.history.forecast_warn_trips = warn_trips;
+    std::erase_if(next.monitor.rules, [](const alarm::AlarmRule& r) { return r.id.type == alarm::AlarmType::kForecast; });
+    if (next.history.enabled) config::add_forecast_rules(next);
+  };
   std::string error;
   auto refuse = [&](const std::string& why) {
     ++counters_.reloads_refused;
@@ -48,6 +63,7 @@ void Daemon::reload() {
   auto fresh = config::load_daemon_config(config_->file, &error);
   if (!fresh) return refuse(error);
   auto next = std::make_unique<config::DaemonConfig>(std::move(*fresh));
+  keep_history_section(*next, *config_);
   auto monitor = std::make_unique<service::Monitor>(next->monitor, *predictor_);
   mqtt::Options options = client_options(next->broker);
   if (!complete_client_options(options, next->broker, monitor->topics().full(wire::kStatusPath),

@@ -9,6 +9,7 @@ add_library(catenary_history
   forecast.cc
   forecast_json.cc
   history.cc
+  history_output.cc
   report.cc
   schema.cc
   sqlite.cc
@@ -18,6 +19,6 @@ add_library(catenary_history
 add_library(catenary::history ALIAS catenary_history)
 target_include_directories(catenary_history PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
 target_link_libraries(catenary_history
-  PUBLIC catenary::alarm nlohmann_json::nlohmann_json
+  PUBLIC catenary::alarm catenary::wire nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::SQLITE3 catenary_warnings)
 target_compile_features(catenary_history PUBLIC cxx_std_20)

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "catenary/history/store.h"
+#include "catenary/wire/command.h"
 
 namespace catenary::history {
 
@@ -88,31 +89,11 @@ std::string baseline_command(Store& store, std::string_view payload, double now_
     reply["reason"] = why;
     return reply.dump(-1, ' ', false, json::error_handler_t::replace);
   };
-  if (payload.size() > 4096) return refuse("payload larger than 4096 bytes");
-  const json doc = json::parse(payload, nullptr, false);
-  if (doc.is_discarded() || !doc.is_object()) return refuse("payload is not a JSON object");
-  for (const auto& [key, value] : doc.items())
-    if (key != "from_trip" && key != "to_trip" && key != "by")
-      return refuse("unknown key \"" + key + "\" (known: from_trip, to_trip, by)");
-  auto trip_id = [&](const char* key) -> std::optional<std::int64_t> {
-    const auto it = doc.find(key);
-    if (it == doc.end() || !it->is_number_integer() || it->get<std::int64_t>() < 1) return std::nullopt;
-    return it->get<std::int64_t>();
-  };
-  const auto from = trip_id("from_trip");
-  if (!from) return refuse("\"from_trip\" must be a trip id (an integer >= 1)");
-  std::optional<std::int64_t> to = from;
-  if (doc.contains("to_trip")) {
-    to = trip_id("to_trip");
-    if (!to) return refuse("\"to_trip\" must be a trip id (an integer >= 1)");
-  }
-  if (*to < *from) return refuse("\"to_trip\" is before \"from_trip\"");
-  std::string by = "operator";
-  if (const auto it = doc.find("by"); it != doc.end()) {
-    if (!it->is_string() || it->get<std::string>().empty() || it->get<std::string>().size() > 64)
-      return refuse("\"by\" must be a short string (1..64 bytes)");
-    by = it->get<std::string>();
-  }
+  const wire::ParsedBaselineCommand parsed = wire::parse_baseline_command(payload);
+  if (!parsed.command) return refuse(parsed.refusal);
+  const std::int64_t* from = &parsed.command->from_trip;
+  const std::int64_t* to = &parsed.command->to_trip;
+  const std::string& by = parsed.command->by;
   const std::vector<std::int64_t> ids = store.set_baseline(*from, *to, by, "command", now_s);
   if (ids.empty()) return refuse(store.error());
   reply["ok"] = true;

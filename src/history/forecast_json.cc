@@ -11,12 +11,6 @@ namespace catenary::history {
 
 using nlohmann::json;
 
-namespace {
-
-json num(const std::optional<double>& v) { return v && std::isfinite(*v) ? json(*v) : json(nullptr); }
-
-}  // namespace
-
 ForecastInputs forecast_inputs(const std::vector<TripRecord>& trips, const HoistFacts& hoist) {
   ForecastInputs in;
   in.model.density_kg_per_m = hoist.rope_density_kg_per_m;
@@ -58,50 +52,46 @@ ForecastInputs forecast_inputs(const std::vector<TripRecord>& trips, const Hoist
   return in;
 }
 
-std::string forecast_payload(const Forecast& f, std::int64_t trip_id) {
-  json ropes = json::array();
+wire::ForecastPayload forecast_message(const Forecast& f, std::int64_t trip_id) {
+  wire::ForecastPayload p;
+  p.t_s = f.t_s;
+  p.trip_id = trip_id;
   for (const RopeForecast& r : f.ropes) {
-    json j = {{"rope", r.rope}, {"trips_used", r.trips_used}, {"b", num(r.b_now)}, {"b_per_trip", num(r.b_per_trip)},
-              {"b_per_trip_sigma", num(r.b_per_trip_sigma)}, {"b_per_hour", num(r.b_per_hour)}};
-    const auto& res = r.resonance;
-    j["resonance_b"] = res ? json(res->b) : json(nullptr);
-    j["resonance"] = res ? json(res->label) : json(nullptr);
-    j["trips_to_resonance"] = res ? json(res->trips) : json(nullptr);
-    j["trips_to_resonance_sigma"] = res ? json(res->trips_sigma) : json(nullptr);
-    j["hours_to_resonance"] = res ? num(res->hours) : json(nullptr);
-    j["hours_to_resonance_sigma"] = res ? num(res->hours_sigma) : json(nullptr);
-    const auto& lim = r.limit;
-    j["limit_b"] = lim ? json(lim->b) : json(nullptr);
-    j["trips_to_limit"] = lim ? json(lim->trips) : json(nullptr);
-    j["trips_to_limit_sigma"] = lim ? json(lim->trips_sigma) : json(nullptr);
-    j["hours_to_limit"] = lim ? num(lim->hours) : json(nullptr);
-    j["reason"] = r.reason.empty() ? json(nullptr) : json(r.reason);
-    ropes.push_back(j);
+    wire::ForecastRopePayload w;
+    w.rope = r.rope;
+    w.trips_used = r.trips_used;
+    w.b = r.b_now;
+    w.b_per_trip = r.b_per_trip;
+    w.b_per_trip_sigma = r.b_per_trip_sigma;
+    w.b_per_hour = r.b_per_hour;
+    if (const auto& res = r.resonance) {
+      w.resonance_b = res->b;
+      w.resonance = res->label;
+      w.trips_to_resonance = res->trips;
+      w.trips_to_resonance_sigma = res->trips_sigma;
+      w.hours_to_resonance = res->hours;
+      w.hours_to_resonance_sigma = res->hours_sigma;
+    }
+    if (const auto& lim = r.limit) {
+      w.limit_b = lim->b;
+      w.trips_to_limit = lim->trips;
+      w.trips_to_limit_sigma = lim->trips_sigma;
+      w.hours_to_limit = lim->hours;
+    }
+    if (!r.reason.empty()) w.reason = r.reason;
+    p.ropes.push_back(std::move(w));
   }
-  const json doc = {{"t", num(f.t_s)}, {"trip_id", trip_id}, {"ropes", ropes}};
-  return doc.dump(-1, ' ', false, json::error_handler_t::replace);
+  return p;
 }
 
-alarm::AlarmRule forecast_rule(int rope, double warn_trips) {
-  alarm::AlarmRule r;
-  r.id = alarm::forecast_id(rope);
-  r.description = "rope " + std::to_string(rope) + "# forecast to reach resonance";
-  r.unit = "trips";
-  r.direction = alarm::LimitDirection::kLow;
-  r.warning = warn_trips;
-  r.deadband = 0.5;
-  return r;
+std::string forecast_payload(const Forecast& f, std::int64_t trip_id) {
+  return wire::encode_forecast(forecast_message(f, trip_id));
 }
 
-double forecast_alarm_value(const RopeForecast& r) { return r.resonance ? r.resonance->trips : kNotApproachingTrips; }
+double forecast_alarm_value(const RopeForecast& r) { return wire::forecast_alarm_value(forecast_message({0, {r}}, 0).ropes[0]); }
 
 std::string forecast_alarm_detail(const RopeForecast& r) {
-  if (!r.resonance) return "rope " + std::to_string(r.rope) + "#: " + (r.reason.empty() ? "not approaching" : r.reason);
-  char buf[200];
-  std::snprintf(buf, sizeof buf, "rope %d#: b %.3f, %+.4f per trip; %s at b = %.3f in %.1f +- %.1f trips", r.rope,
-                r.b_now.value_or(NAN), r.b_per_trip.value_or(NAN), r.resonance->label.c_str(), r.resonance->b,
-                r.resonance->trips, r.resonance->trips_sigma);
-  return buf;
+  return wire::forecast_alarm_detail(forecast_message({0, {r}}, 0).ropes[0]);
 }
 
 }  // namespace catenary::history

@@ -28,6 +28,14 @@ void AlarmEvaluator::update(const alarm::AlarmId& id, double value, double now_s
   emit(engine_.update(id, value, now_s, ctx, detail));
 }
 
+void AlarmEvaluator::evaluate_forecast(const wire::ForecastPayload& f, double now_s, const TransitionSink& emit) {
+  // Meaningful in every state: the context only keeps the engine's bookkeeping (unknown here,
+  // the next evaluation sets the winder's).
+  const alarm::OperatingContext ctx{alarm::OperatingState::kUnknown};
+  for (const wire::ForecastRopePayload& r : f.ropes)
+    update(alarm::forecast_id(r.rope), wire::forecast_alarm_value(r), now_s, ctx, emit, wire::forecast_alarm_detail(r));
+}
+
 void AlarmEvaluator::evaluate(const Estimates& e, const PredictionStatus& prediction, double now_s, double start_s,
                               const TransitionSink& emit) {
   const int n = config_.hoist.rope_count();

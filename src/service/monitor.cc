@@ -6,6 +6,7 @@
 #include "catenary/wire/alarm_payloads.h"
 #include "catenary/wire/command.h"
 #include "catenary/wire/estimate_payloads.h"
+#include "catenary/wire/forecast_payload.h"
 #include "catenary/wire/message_ingest.h"
 #include "catenary/wire/prediction_payloads.h"
 
@@ -64,6 +65,20 @@ bool Monitor::take_alarms_changed() {
 void Monitor::publish(Kind kind, std::string path, const nlohmann::json& payload,
                       std::vector<wire::OutMessage>& out) const {
   out.push_back({kind, std::move(path), json::dump_payload(payload), std::nullopt});
+}
+
+void Monitor::read_back(const std::vector<wire::OutMessage>& answers, double wall_s, std::vector<wire::OutMessage>& out) {
+  const double now_s = clock(wall_s);
+  for (const wire::OutMessage& m : answers) {
+    if (m.kind != Kind::kEstimate || m.path != wire::kForecastPath) continue;
+    std::string why;
+    const auto forecast = wire::decode_forecast(m.payload, &why);
+    if (!forecast) {
+      ++counters_.forecasts_refused;
+      continue;
+    }
+    evaluator_.evaluate_forecast(*forecast, now_s, [&](std::vector<alarm::AlarmTransition>&& t) { emit(t, out); });
+  }
 }
 
 void Monitor::on_message(std::string_view topic, std::string_view payload, double wall_s,

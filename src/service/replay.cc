@@ -22,13 +22,17 @@ void write_records(std::ostream& out, const wire::Topics& topics, double t_s,
 }
 
 // As the daemon does (daemon.cc, Daemon::handle): the messages, then each output's answers.
-void write_out(std::ostream& out, const wire::Topics& topics, double t_s, std::vector<wire::OutMessage>& messages,
+void write_out(std::ostream& out, Monitor& monitor, double t_s, std::vector<wire::OutMessage>& messages,
                std::span<Output* const> outputs, ReplaySummary& summary) {
+  const wire::Topics& topics = monitor.topics();
   write_records(out, topics, t_s, messages, summary);
   std::vector<wire::OutMessage> more;
   for (Output* o : outputs) o->consume(messages, t_s, more);
   messages.clear();
   if (more.empty()) return;
+  std::vector<wire::OutMessage> alarms;
+  monitor.read_back(more, t_s, alarms);
+  for (wire::OutMessage& m : alarms) more.push_back(std::move(m));
   write_records(out, topics, t_s, more, summary);
   std::vector<wire::OutMessage> again;
   for (Output* o : outputs) o->consume(more, t_s, again);
@@ -60,7 +64,7 @@ ReplaySummary replay_log(const config::MonitorConfig& config, std::istream& log,
     if (!started) {
       started = true;
       clock_s = t;
-      write_out(out, topics, clock_s, pending, outputs, summary);
+      write_out(out, monitor, clock_s, pending, outputs, summary);
     }
     // The clock never goes back, even if the log's receive times do.
     if (t > clock_s) clock_s = t;
@@ -69,14 +73,17 @@ ReplaySummary replay_log(const config::MonitorConfig& config, std::istream& log,
         monitor.on_message(topics.full(std::string(wire::kCommandPath) + c.name), c.payload, clock_s, pending);
     monitor.tick(clock_s, pending);
     for (Output* o : outputs) o->tick(clock_s, pending);
-    monitor.on_message(line.record.topic, line.record.payload, clock_s, pending);
-    write_out(out, topics, clock_s, pending, outputs, summary);
+    bool served = false;
+    if (const auto name = topics.command_name(line.record.topic))
+      for (Output* o : outputs) served = served || o->command(*name, line.record.payload, clock_s, pending);
+    if (!served) monitor.on_message(line.record.topic, line.record.payload, clock_s, pending);
+    write_out(out, monitor, clock_s, pending, outputs, summary);
     ++summary.records;
   }
   if (started) {
     // One last evaluation at the final message's time (later, every stream would be stale).
     monitor.tick(clock_s, pending);
-    write_out(out, topics, clock_s, pending, outputs, summary);
+    write_out(out, monitor, clock_s, pending, outputs, summary);
   }
   for (const wire::OutMessage& m : monitor.alarm_states()) {
     const nlohmann::json j = nlohmann::json::parse(m.payload, nullptr, false);

@@ -28,7 +28,7 @@ add_library(catenary_web
 add_library(catenary::web ALIAS catenary_web)
 target_include_directories(catenary_web PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
 target_link_libraries(catenary_web
-  PUBLIC catenary::web_views catenary::config catenary::broker_options catenary::mqtt catenary::alarm catenary::json
+  PUBLIC catenary::web_views catenary::config catenary::history catenary::broker_options catenary::mqtt catenary::alarm catenary::json
          nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE PkgConfig::HTTPLIB PkgConfig::LIBCRYPT spdlog::spdlog catenary_warnings)
 target_compile_definitions(catenary_web PRIVATE

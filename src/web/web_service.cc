@@ -117,7 +117,9 @@ struct WebService::Impl {
         store(config.daemon.monitor.topic_prefix, config.web.history_s),
         views(config.daemon, config.web, store, curves),
         sessions(config.web.session_lifetime_s),
-        history(make_trip_history(config.web.history_db)) {}
+        history(make_trip_history(!config.web.history_db.empty() ? config.web.history_db
+                                  : config.daemon.history.enabled ? config.daemon.history.path
+                                                                  : std::string())) {}
 
   std::shared_ptr<const UserTable> current_users() const {
     std::lock_guard lock(users_mu);

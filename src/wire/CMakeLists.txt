@@ -6,6 +6,7 @@ add_library(catenary_wire
   alarm_payloads.cc
   command.cc
   estimate_payloads.cc
+  forecast_payload.cc
   message_ingest.cc
   payload_decoder.cc
   payload_encoder.cc

@@ -58,4 +58,40 @@ json command_refused_json(std::string_view name, double t_s, const std::string& 
   return j;
 }
 
+ParsedBaselineCommand parse_baseline_command(std::string_view payload) {
+  ParsedBaselineCommand out;
+  auto refuse = [&](std::string why) {
+    out.refusal = std::move(why);
+    return out;
+  };
+  if (payload.size() > kMaxCommandBytes) return refuse("payload larger than " + std::to_string(kMaxCommandBytes) + " bytes");
+  const nlohmann::json doc = nlohmann::json::parse(payload, nullptr, false);
+  if (doc.is_discarded() || !doc.is_object()) return refuse("payload is not a JSON object");
+  for (const auto& [key, value] : doc.items())
+    if (key != "from_trip" && key != "to_trip" && key != "by")
+      return refuse("unknown key \"" + key + "\" (known: from_trip, to_trip, by)");
+  auto trip_id = [&](const char* key) -> std::optional<std::int64_t> {
+    const auto it = doc.find(key);
+    if (it == doc.end() || !it->is_number_integer() || it->get<std::int64_t>() < 1) return std::nullopt;
+    return it->get<std::int64_t>();
+  };
+  BaselineCommand c;
+  const auto from = trip_id("from_trip");
+  if (!from) return refuse("\"from_trip\" must be a trip id (an integer >= 1)");
+  c.from_trip = c.to_trip = *from;
+  if (doc.contains("to_trip")) {
+    const auto to = trip_id("to_trip");
+    if (!to) return refuse("\"to_trip\" must be a trip id (an integer >= 1)");
+    c.to_trip = *to;
+  }
+  if (c.to_trip < c.from_trip) return refuse("\"to_trip\" is before \"from_trip\"");
+  if (const auto it = doc.find("by"); it != doc.end()) {
+    if (!it->is_string() || it->get<std::string>().empty() || it->get<std::string>().size() > kMaxOperatorNameBytes)
+      return refuse("\"by\" must be a short string (1.." + std::to_string(kMaxOperatorNameBytes) + " bytes)");
+    c.by = it->get<std::string>();
+  }
+  out.command = std::move(c);
+  return out;
+}
+
 }  // namespace catenary::wire

@@ -111,5 +111,61 @@ TEST(DaemonConfig, MissingOrBrokenFilesAreNamed) {
   EXPECT_NE(error.find("not valid JSON"), std::string::npos) << error;
 }
 
+TEST(DaemonConfig, TheHistorySectionGivesItsFileAndOneForecastWarningPerRope) {
+  // The six-rope hoist: a rule per rope whatever the rope count.
+  const std::string file = write_temp("history_six.json", R"({
+    "hoist_file": ")" + kSource + R"(/config/hoists/six-rope.json",
+    "broker": {"host": "127.0.0.1"},
+    "cylinders": {"effective_area_m2": 0.0201},
+    "state_dir": "state-six",
+    "history": {"enabled": true, "retention_days": 90, "forecast_warn_trips": 7}
+  })");
+  std::string error;
+  const auto c = load_daemon_config(file, &error);
+  ASSERT_TRUE(c) << error;
+  EXPECT_TRUE(c->history.enabled);
+  EXPECT_EQ(c->history.path, (std::filesystem::path(c->state_dir) / "history.sqlite").string());
+  ASSERT_TRUE(c->history.retention_days);
+  EXPECT_DOUBLE_EQ(*c->history.retention_days, 90);
+  EXPECT_FALSE(c->history.retention_mib);
+  int forecast = 0;
+  for (const auto& r : c->monitor.rules) {
+    if (r.id.type != alarm::AlarmType::kForecast) continue;
+    ++forecast;
+    EXPECT_EQ(r.direction, alarm::LimitDirection::kLow) << r.id.text();
+    ASSERT_TRUE(r.warning);
+    EXPECT_DOUBLE_EQ(*r.warning, 7);
+    EXPECT_FALSE(r.alarm || r.critical) << "a warning only";
+    EXPECT_EQ(r.unit, "trips");
+  }
+  EXPECT_EQ(forecast, 6);
+  // Off (the default): no forecast rules; add_forecast_rules turns it on once.
+  auto off = load_daemon_config(kSource + "/config/catenaryd.json", &error);
+  ASSERT_TRUE(off) << error;
+  EXPECT_FALSE(off->history.enabled);
+  const size_t before = off->monitor.rules.size();
+  add_forecast_rules(*off);
+  add_forecast_rules(*off);
+  EXPECT_TRUE(off->history.enabled);
+  EXPECT_EQ(off->monitor.rules.size(), before + 4);
+}
+
+TEST(DaemonConfig, BadHistoryKeysAreNamedByTheirPath) {
+  const std::string file = write_temp("history_bad.json", R"({
+    "hoist_file": ")" + kSource + R"(/config/hoists/yaoqiao.json",
+    "broker": {"host": "127.0.0.1"},
+    "cylinders": {"effective_area_m2": 0.0201},
+    "history": {"enabled": "yes", "retention_mib": 0, "forecast_warn_trips": -1, "forecast_min_trips": 20,
+                "baseline_trips": 5000, "keep": 1}
+  })");
+  std::string error;
+  EXPECT_FALSE(load_daemon_config(file, &error));
+  for (const char* expected : {"/history/enabled: expected", "/history/retention_mib: expected a number > 0",
+                               "/history/forecast_warn_trips: expected a number > 0",
+                               "/history/forecast_min_trips: expected an integer in [3, forecast_window_trips]",
+                               "/history/baseline_trips: expected an integer in [0, 1000]", "/history/keep: unknown key"})
+    EXPECT_NE(error.find(expected), std::string::npos) << "missing: " << expected << "\nin:\n" << error;
+}
+
 }  // namespace
 }  // namespace catenary::config

@@ -17,7 +17,8 @@ target_compile_definitions(history_tests PRIVATE
   CATENARY_REPORT_BINARY="$<TARGET_FILE:catenary-report>")
 add_dependencies(history_tests history_crash_writer catenary-report)
 
-# The slow-drift scenario: catenary-synth writes its log, catenaryd --replay its output, once.
+# The slow-drift scenario: catenary-synth writes its log, catenaryd --replay --history its
+# output and its trip history, once.
 set(DRIFT_DIR ${CMAKE_CURRENT_BINARY_DIR}/drift)
 add_test(NAME history_drift_log
   COMMAND ${CMAKE_COMMAND}
@@ -27,8 +28,18 @@ add_test(NAME history_drift_log
 set_tests_properties(history_drift_log PROPERTIES FIXTURES_SETUP history_drift_log TIMEOUT 900)
 
 catenary_test(history_drift_tests
-  SOURCES drift_scenario_test.cc pipeline_stream.cc
-  LIBS catenary::history catenary::alarm catenary::ingest catenary::wire)
+  SOURCES drift_scenario_test.cc
+  LIBS catenary::history catenary::wire)
 target_compile_definitions(history_drift_tests PRIVATE HISTORY_DRIFT_DIR="${DRIFT_DIR}")
 add_dependencies(history_drift_tests catenary-synth catenaryd)
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_SOURCE_DIR}/drift_fixtures.cmake)
+
+# The history as the daemon writes it: catenaryd with a broker, killed mid-write, restarted.
+catenary_test(history_daemon_tests
+  SOURCES daemon_history_test.cc
+  LIBS catenary_test_broker nlohmann_json::nlohmann_json PkgConfig::SQLITE3)
+target_compile_definitions(history_daemon_tests PRIVATE
+  HISTORY_DRIFT_DIR="${DRIFT_DIR}"
+  CATENARYD_BINARY="$<TARGET_FILE:catenaryd>"
+  CATENARY_REPLAY_BINARY="$<TARGET_FILE:catenary-replay>")
+add_dependencies(history_daemon_tests catenaryd catenary-replay)

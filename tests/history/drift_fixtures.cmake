@@ -5,3 +5,7 @@ if(history_drift_tests_TESTS)
   set_tests_properties(${history_drift_tests_TESTS} PROPERTIES
     FIXTURES_REQUIRED history_drift_log FIXTURES_SETUP history_drift_db)
 endif()
+# The daemon's history test feeds the same log through a broker.
+if(history_daemon_tests_TESTS)
+  set_tests_properties(${history_daemon_tests_TESTS} PROPERTIES FIXTURES_REQUIRED history_drift_log)
+endif()

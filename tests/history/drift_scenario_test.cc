@@ -1,20 +1,24 @@
-// The slow-drift scenario (config/scenarios/slow-drift.json) through the real pipeline: the
-// history_drift_log fixture ran catenary-synth and catenaryd --replay; the trips come from a
-// test-side trip finder on the log's speed stream (the pipeline does not publish event/trip
-// yet). The history records 14 trips, rope 3's b falls about 0.015 per trip, the forecast's
-// trips to resonance shrink trip by trip, and its warning comes before the collision alarm.
-// The history written here (drift/history.db) is what the browser test's report reads.
+// The slow-drift scenario (config/scenarios/slow-drift.json) through the real pipeline and its
+// history as wired: the history_drift_log fixture ran catenary-synth, then `catenaryd --replay
+// LOG --history FILE`, which records the trips the pipeline itself publishes (event/trip from
+// its TripDetector), publishes estimate/forecast after each and evaluates the forecast/rope-<k>
+// warnings in its own alarm engine. The history records 14 trips, rope 3's b falls about 0.015
+// per trip, the forecast's trips to resonance shrink trip by trip, and its warning comes before
+// the collision alarm. The history written (drift/history.db) is what the browser test's
+// report reads.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 
 #include <nlohmann/json.hpp>
 
-#include "catenary/alarm/alarm_engine.h"
-#include "catenary/history/history.h"
-#include "pipeline_stream.h"
+#include "catenary/history/forecast.h"
+#include "catenary/history/store.h"
+#include "catenary/wire/forecast_payload.h"
+#include "catenary/wire/recorded_log.h"
 
 namespace catenary::history {
 namespace {
@@ -22,17 +26,17 @@ namespace {
 using nlohmann::json;
 
 const std::string kDir = HISTORY_DRIFT_DIR;
-const std::string kPrefix = "catenary/yaoqiao/main";
-constexpr int kTrips = 14;          // the scenario's
+const std::string kPrefix = "catenary/yaoqiao/main/";
+constexpr int kTrips = 14;                // the scenario's
 constexpr double kDriftPerTrip = -0.015;  // rope 3's share per trip, before the pipeline's estimate
-constexpr double kWarnTrips = 4;    // the forecast warning's threshold in this test
 
 struct DriftRun {
-  std::vector<testing::TimedMessage> stream;
-  std::vector<std::optional<double>> trips_to_resonance;  // rope 3, after each trip
-  std::vector<double> trip_end_t;
+  std::vector<std::optional<double>> trips_to_resonance;  // rope 3, from each estimate/forecast
+  std::vector<double> forecast_t;
   std::optional<double> forecast_warning_t;               // forecast/rope-3 raised
   std::optional<double> collision_t;                      // the first collision alarm raised
+  std::size_t pipeline_trips = 0;                         // event/trip messages
+  double first_t = 0;
   std::vector<TripRecord> trips;
   std::string error;
 };
@@ -40,76 +44,71 @@ struct DriftRun {
 const DriftRun& run() {
   static const DriftRun r = [] {
     DriftRun out;
-    const std::string replay = kDir + "/replay.jsonl", log = kDir + "/drift.log";
-    if (!std::filesystem::exists(replay) || !std::filesystem::exists(log)) {
-      out.error = "the history_drift_log fixture did not run (no " + replay + ")";
+    const std::string replay = kDir + "/replay.jsonl", db = kDir + "/history.db";
+    if (!std::filesystem::exists(replay) || !std::filesystem::exists(db)) {
+      out.error = "the history_drift_log fixture did not run (no " + replay + " or " + db + ")";
       return out;
     }
-    const auto found = testing::find_trips(log, kPrefix);
-    out.stream = testing::with_trips(testing::read_replay_output(replay, kPrefix), found);
-    const std::string db = kDir + "/history.db";
-    std::filesystem::remove(db);
-    std::filesystem::remove(db + "-wal");
-    std::filesystem::remove(db + "-shm");
-    HistoryOptions o;
-    o.file = db;
-    o.hoist = {7.86, 43.74, 2.25, 10, 0.1};  // config/hoists/yaoqiao.json; the daemon's resonance_min_excitation_mm
-    o.baseline_trips = 3;
-    o.forecast_warn_trips = kWarnTrips;
-    auto h = History::open(o, &out.error);
-    if (!h) return out;
-    // The forecast alarms as the daemon will evaluate them: one rule per rope, the value once
-    // per trip at its end.
-    std::vector<alarm::AlarmRule> rules;
-    for (int k = 1; k <= 4; ++k) rules.push_back(forecast_rule(k, kWarnTrips));
-    alarm::AlarmEngine engine(rules);
-    for (const auto& tm : out.stream) {
-      const wire::OutMessage& m = tm.message;
-      if (m.kind == wire::Kind::kAlarmEvent && !out.collision_t) {
-        const json j = json::parse(m.payload);
-        if (j["type"] == "collision" && j["to"] == "unack_active") out.collision_t = j["t"].get<double>();
+    std::ifstream in(replay);
+    wire::LogReader reader(in);
+    bool first = true;
+    for (;;) {
+      const wire::LogLine line = reader.next();
+      if (line.kind == wire::LogLine::Kind::kEnd) break;
+      if (line.kind != wire::LogLine::Kind::kRecord) continue;
+      if (first) out.first_t = line.record.receive_time_s, first = false;
+      const std::string topic = line.record.topic.substr(kPrefix.size());
+      if (topic == "event/trip") ++out.pipeline_trips;
+      if (topic == "event/alarm") {
+        const json j = json::parse(line.record.payload);
+        if (j["to"] != "unack_active") continue;
+        if (j["type"] == "collision" && !out.collision_t) out.collision_t = j["t"].get<double>();
+        if (j["type"] == "forecast" && j["subject"] == "rope-3" && !out.forecast_warning_t)
+          out.forecast_warning_t = j["t"].get<double>();
       }
-      for (const wire::OutMessage& p : h->on_output(m)) {
-        if (p.path != "estimate/forecast") continue;
-        const json f = json::parse(p.payload);
-        out.trip_end_t.push_back(f["t"].get<double>());
-        for (const RopeForecast& rf : h->forecast()->ropes) {
-          if (rf.rope == 3) out.trips_to_resonance.push_back(rf.resonance ? std::optional<double>(rf.resonance->trips) : std::nullopt);
-          for (const auto& t : engine.update(alarm::forecast_id(rf.rope), forecast_alarm_value(rf), f["t"].get<double>(),
-                                             {alarm::OperatingState::kStopped}, forecast_alarm_detail(rf)))
-            if (rf.rope == 3 && t.to == alarm::IsaState::kUnackActive && !out.forecast_warning_t) out.forecast_warning_t = t.t_s;
+      if (topic == wire::kForecastPath) {
+        std::string why;
+        const auto f = wire::decode_forecast(line.record.payload, &why);
+        if (!f) {
+          out.error = "estimate/forecast: " + why;
+          return out;
         }
+        out.forecast_t.push_back(f->t_s);
+        for (const auto& rope : f->ropes)
+          if (rope.rope == 3) out.trips_to_resonance.push_back(rope.trips_to_resonance);
       }
     }
-    if (h->counters().write_failures) out.error = h->last_error();
-    out.trips = h->store().trips();
-    // Copy the history aside for the browser test (the report opens it read-only).
+    auto store = Store::open(db, OpenMode::kReadOnly, &out.error);
+    if (!store) return out;
+    out.trips = store->trips();
     return out;
   }();
   return r;
 }
 
-TEST(DriftScenario, EveryTripIsRecordedWithEveryRope) {
+TEST(DriftScenario, EveryTripThePipelineFoundIsRecordedWithEveryRope) {
   const DriftRun& r = run();
   ASSERT_TRUE(r.error.empty()) << r.error;
+  EXPECT_EQ(r.pipeline_trips, static_cast<size_t>(kTrips));
   ASSERT_EQ(r.trips.size(), static_cast<size_t>(kTrips));
   for (const TripRecord& t : r.trips) {
     ASSERT_EQ(t.ropes.size(), 4u) << "trip " << t.id;
-    // A standard trip of the hoist file: 670 m at 9.47 m/s (the finder integrates the
-    // 20 Hz speed stream: within a metre).
-    EXPECT_NEAR(*t.trip.distance_m, 670, 1.0);
-    EXPECT_NEAR(*t.trip.cruise_speed_m_per_s, 9.47, 0.01);
+    // A standard trip of the hoist file: 670 m at 9.47 m/s. The trip detector integrates the
+    // 20 Hz speed stream over the trip's samples: within 1 % of the distance, and the cruise
+    // speed within 1 % of the profile's.
+    ASSERT_TRUE(t.trip.distance_m && t.trip.cruise_speed_m_per_s) << "trip " << t.id;
+    EXPECT_NEAR(*t.trip.distance_m, 670, 6.7);
+    EXPECT_NEAR(*t.trip.cruise_speed_m_per_s, 9.47, 0.095);
     for (const RopeRecord& p : t.ropes) {
       EXPECT_TRUE(p.b_mean && p.f1_hz && p.tension_mean_n) << "trip " << t.id << " rope " << p.rope;
-      EXPECT_TRUE(p.measured_max_mm) << "the scenario has transverse streams";
+      EXPECT_TRUE(p.measured_max_mm) << "the scenario has transverse streams (trip " << t.id << ")";
     }
     // P_A at cruise, empty: 129.5 kN by the paper's Eq. 3 (docs/model.md); the estimate is
     // from pressures with 0.02 MPa noise over 0.0201 m2 (about 400 N per sample).
+    ASSERT_TRUE(t.mean_tension_n);
     EXPECT_NEAR(*t.mean_tension_n, 129500, 1500);
     EXPECT_EQ(t.wheels.size(), 5u);
   }
-  // The commissioning baseline: the first three.
-  EXPECT_EQ(r.trips[2].id, 3);
 }
 
 TEST(DriftScenario, RopeThreesShareFallsAsTheScenarioDrivesIt) {
@@ -129,12 +128,25 @@ TEST(DriftScenario, RopeThreesShareFallsAsTheScenarioDrivesIt) {
   EXPECT_NEAR(*last.f1_hz / *first.f1_hz, std::sqrt(*last.b_mean / *first.b_mean), 0.01);
 }
 
+TEST(DriftScenario, TheCommissioningBaselineIsTheFirstTrips) {
+  const DriftRun& r = run();
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  std::string error;
+  auto store = Store::open(kDir + "/history.db", OpenMode::kReadOnly, &error);
+  ASSERT_TRUE(store) << error;
+  // config/catenaryd.json leaves history.baseline_trips at its default, 3.
+  const auto marks = store->baseline();
+  ASSERT_EQ(marks.size(), 3u);
+  for (std::size_t i = 0; i < marks.size(); ++i) EXPECT_EQ(marks[i].trip_id, r.trips[i].id);
+}
+
 TEST(DriftScenario, TripsToResonanceShrinkTripByTripAndTheWarningComesBeforeTheCollision) {
   const DriftRun& r = run();
   ASSERT_TRUE(r.error.empty()) << r.error;
+  // One forecast after each trip, published with the trip's end.
   ASSERT_EQ(r.trips_to_resonance.size(), static_cast<size_t>(kTrips));
-  // From the first forecast (min_trips = 4) until resonance is reached, every trip brings it
-  // nearer.
+  // From the first forecast (forecast_min_trips = 4) until resonance is reached, every trip
+  // brings it nearer.
   size_t first = 0;
   while (first < r.trips_to_resonance.size() && !r.trips_to_resonance[first]) ++first;
   ASSERT_EQ(first, 3u) << "the first forecast comes with the 4th trip";
@@ -151,10 +163,10 @@ TEST(DriftScenario, TripsToResonanceShrinkTripByTripAndTheWarningComesBeforeTheC
     std::printf("trip %zu: trips to resonance %s\n", i + 1,
                 r.trips_to_resonance[i] ? std::to_string(*r.trips_to_resonance[i]).c_str() : "null");
   if (r.forecast_warning_t && r.collision_t)
-    std::printf("forecast warning at %.1f s, collision at %.1f s\n", *r.forecast_warning_t - r.stream.front().t_s,
-                *r.collision_t - r.stream.front().t_s);
+    std::printf("forecast warning at %.1f s, collision at %.1f s\n", *r.forecast_warning_t - r.first_t,
+                *r.collision_t - r.first_t);
   ASSERT_TRUE(r.collision_t) << "the pipeline raised no collision alarm on this scenario";
-  ASSERT_TRUE(r.forecast_warning_t) << "no forecast warning";
+  ASSERT_TRUE(r.forecast_warning_t) << "no forecast/rope-3 warning from the pipeline's alarm engine";
   EXPECT_LT(*r.forecast_warning_t, *r.collision_t);
   // Long enough before it to act: at least two trips (about 100 s each) earlier.
   EXPECT_GT(*r.collision_t - *r.forecast_warning_t, 200);

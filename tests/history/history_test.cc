@@ -2,6 +2,7 @@
 // baseline, retention, the forecast published after each trip, the baseline command; and the
 // report's command line on bad arguments and files.
 #include "catenary/history/history.h"
+#include "catenary/history/history_output.h"
 
 #include <gtest/gtest.h>
 
@@ -91,6 +92,35 @@ TEST(History, WritesEachTripMarksTheCommissioningBaselineAndPublishesTheForecast
   EXPECT_EQ(json::parse(reply.payload)["trips"], json({6, 7}));
   for (const auto& m : trip_messages(8)) h->on_output(m);
   EXPECT_EQ(h->store().baseline().size(), 2u);
+}
+
+TEST(HistoryOutput, AnswersEachTripWithTheForecastAndServesOnlyTheBaselineCommand) {
+  test::TempDir dir("history-output");
+  std::string error;
+  auto out = HistoryOutput::open(options(dir.file("h.db")), &error);
+  ASSERT_TRUE(out) << error;
+  EXPECT_EQ(out->name(), "history");
+  std::vector<wire::OutMessage> more;
+  for (int i = 0; i < 5; ++i) out->consume(trip_messages(i), kT0 + 100.0 * i, more);
+  // One estimate/forecast per trip, nothing else.
+  ASSERT_EQ(more.size(), 5u);
+  for (const auto& m : more) EXPECT_EQ(m.path, "estimate/forecast");
+  EXPECT_EQ(json::parse(more.back().payload)["trip_id"], 5);
+  // cmd/history/baseline is the output's; the pipeline's commands are not.
+  more.clear();
+  EXPECT_FALSE(out->command("alarm/ack", R"({"alarm": "imbalance/rope-1"})", kT0 + 600, more));
+  EXPECT_TRUE(more.empty());
+  ASSERT_TRUE(out->command("history/baseline", R"({"from_trip": 4, "to_trip": 5, "by": "J. Engineer"})", kT0 + 600, more));
+  ASSERT_EQ(more.size(), 1u);
+  EXPECT_EQ(more[0].kind, Kind::kReply);
+  EXPECT_EQ(more[0].path, "event/command");
+  const json ok = json::parse(more[0].payload);
+  EXPECT_TRUE(ok["ok"].get<bool>()) << more[0].payload;
+  EXPECT_EQ(ok["trips"], json({4, 5}));
+  ASSERT_TRUE(out->command("history/baseline", R"({"from_trip": 40})", kT0 + 601, more));
+  const json refused = json::parse(more.back().payload);
+  EXPECT_FALSE(refused["ok"].get<bool>());
+  EXPECT_EQ(out->history().store().baseline().size(), 2u) << "a refused command leaves the baseline";
 }
 
 TEST(History, BadOptionsAreNamed) {

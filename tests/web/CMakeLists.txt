@@ -10,8 +10,8 @@ if(NOT TARGET PkgConfig::HTTPLIB)
 endif()
 
 catenary_test(web_unit_tests
-  SOURCES web_unit_test.cc
-  LIBS catenary::web nlohmann_json::nlohmann_json)
+  SOURCES web_unit_test.cc trip_history_test.cc
+  LIBS catenary::web catenary::history catenary_test_support nlohmann_json::nlohmann_json)
 
 catenary_test(web_http_tests
   SOURCES web_http_test.cc
@@ -26,7 +26,8 @@ target_compile_definitions(web_browser_tests PRIVATE
   CATENARY_WEB_BINARY="$<TARGET_FILE:catenary-web>"
   CATENARYD_BINARY="$<TARGET_FILE:catenaryd>"
   CATENARY_SYNTH_BINARY="$<TARGET_FILE:catenary-synth>"
-  CATENARY_REPLAY_BINARY="$<TARGET_FILE:catenary-replay>")
+  CATENARY_REPLAY_BINARY="$<TARGET_FILE:catenary-replay>"
+  HISTORY_DRIFT_DB="${CMAKE_BINARY_DIR}/tests/history/drift/history.db")
 add_dependencies(web_browser_tests catenary-web catenaryd catenary-synth catenary-replay)
 # The browser test keeps a broker, catenaryd, a replay, catenary-web and chromium busy: never
 # beside the end-to-end tests.

@@ -57,7 +57,8 @@ try {
     }),
     tension: () => { const c = Chart.getChart(document.getElementById('tension-chart')); return c && c.data.labels.length > 0; },
     grooves: () => { const c = Chart.getChart(document.getElementById('groove-chart')); return c && c.data.datasets.length > 1; },
-    history: () => document.getElementById('history-state').textContent.length > 0,
+    history: () => document.querySelectorAll('#history-table tbody tr').length > 0 &&
+      !!Chart.getChart(document.getElementById('history-b-chart')) && !!Chart.getChart(document.getElementById('history-a2-chart')),
     alarms: () => document.querySelectorAll('#alarm-table tbody tr').length > 0,
   };
   for (const view of ['resonance', 'amplitude', 'tension', 'grooves', 'history', 'alarms']) {
@@ -71,6 +72,23 @@ try {
     step(`screenshot ${view}${complete ? '' : ' (view incomplete)'}`);
   }
   out.history_text = await page.$eval('#history-state', (e) => e.textContent);
+  // What the History view shows: its trips, each rope's b per trip as plotted, the forecast.
+  await page.click('a[data-view="history"]');
+  await page.waitForFunction(waits.history, { timeout: 30000 });
+  out.history = await page.evaluate(() => {
+    const b = Chart.getChart(document.getElementById('history-b-chart'));
+    const a2 = Chart.getChart(document.getElementById('history-a2-chart'));
+    const rope = (k) => (b.data.datasets.find((d) => d.label === `rope ${k}#`) || { data: [] }).data;
+    const forecast = {};
+    for (const tr of document.querySelectorAll('#history-forecast tbody tr'))
+      forecast[tr.dataset.rope] = Object.fromEntries([...tr.querySelectorAll('td[data-field]')].map((td) => [td.dataset.field, td.textContent]));
+    return { trips: [...document.querySelectorAll('#history-table tbody tr')].map((r) => Number(r.dataset.trip)),
+             rope3_b: rope(3), x_title: b.options.scales.x.title.text, y_title: b.options.scales.y.title.text,
+             a2_series: a2.data.datasets.map((d) => d.label), a2_y_title: a2.options.scales.y.title.text, forecast };
+  });
+  await page.screenshot({ path: path.join(args.out, 'history.png'), fullPage: true });
+  step(`history: ${out.history.trips.length} trips`);
+  await page.click('a[data-view="alarms"]');
 
   // The alarm table shows collision 3-4 active.
   const row = 'tr[data-alarm="collision/catenary-3-4"]';

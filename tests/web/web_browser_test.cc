@@ -31,6 +31,10 @@ namespace fs = std::filesystem;
 
 const std::string kSource = CATENARY_SOURCE_DIR;
 const std::string kPrefix = "catenary/yaoqiao/main";
+// The slow-drift scenario's trip history as catenaryd --replay --history wrote it (the
+// history_drift_log fixture of tests/history): the History view reads it read-only.
+const std::string kDriftHistory = HISTORY_DRIFT_DB;
+constexpr int kDriftTrips = 14;  // config/scenarios/slow-drift.json
 
 json parse(const std::string& s) { return json::parse(s, nullptr, false); }
 
@@ -124,7 +128,8 @@ TEST(WebBrowser, PageShowsThePapersFaultAndAcknowledgesFromThePage) {
   const std::string users = write_users(dir.file("users"), {{"anna", "hoist-watch-7"}});
   json config = web_test_config(broker.port(), dir.file("state"), tag,
                                 {{"port", web_port}, {"users_file", users}, {"curve_points", 9},
-                                 {"curve_min_interval_s", 120}, {"login_failure_delay_s", 0.5}});
+                                 {"curve_min_interval_s", 120}, {"login_failure_delay_s", 0.5},
+                                 {"history_db", kDriftHistory}});
   config["clock"] = "event";
   write_text(dir.file("catenaryd.json"), config.dump(2));
 
@@ -193,7 +198,21 @@ TEST(WebBrowser, PageShowsThePapersFaultAndAcknowledgesFromThePage) {
     EXPECT_TRUE(fs::exists(file) && fs::file_size(file) > 10000) << file;
     EXPECT_TRUE(seen["screenshots"][view].value("complete", false)) << view << " was not complete when taken";
   }
-  EXPECT_NE(seen["history_text"].get<std::string>().find("No history"), std::string::npos);
+  // The History view with the slow-drift history: every trip, rope 3's b falling about 0.015
+  // a trip as the scenario drives it (from 1 at the first trip; the estimate lags a little:
+  // within 0.02 of 1 - 0.015 i), axes with their units, a forecast row per rope.
+  const json& h = seen["history"];
+  ASSERT_TRUE(h.is_object()) << seen.dump(1);
+  EXPECT_EQ(h["trips"].size(), static_cast<size_t>(kDriftTrips)) << h.dump();
+  ASSERT_EQ(h["rope3_b"].size(), static_cast<size_t>(kDriftTrips)) << h.dump();
+  for (size_t i = 0; i < h["rope3_b"].size(); ++i)
+    EXPECT_NEAR(h["rope3_b"][i]["y"].get<double>(), 1 - 0.015 * static_cast<double>(i), 0.02) << "trip " << i + 1;
+  EXPECT_EQ(h["x_title"], "trip (number)");
+  EXPECT_NE(h["y_title"].get<std::string>().find("(1)"), std::string::npos);
+  EXPECT_NE(h["a2_y_title"].get<std::string>().find("(mm)"), std::string::npos);
+  EXPECT_EQ(h["a2_series"].size(), 5u + 1u) << "four sheaves, the drum and the groove limit";
+  EXPECT_EQ(h["forecast"].size(), 4u) << h["forecast"].dump();
+  EXPECT_TRUE(h["forecast"].contains("3")) << h["forecast"].dump();
   std::cout << "[ web      ] screenshots in " << shots << "; resonance 4: page f1 " << r4["f1_hz"]
             << " Hz, catenaryd " << *f1_daemon << " Hz at b = " << r4["b"] << std::endl;
 

@@ -2,6 +2,7 @@ catenary_test(wire_tests
   SOURCES
     alarm_payloads_test.cc
     bad_payloads_test.cc
+    forecast_payload_test.cc
     message_ingest_test.cc
     payload_decoder_test.cc
     recorded_log_test.cc

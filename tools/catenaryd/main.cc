@@ -2,14 +2,18 @@
 // catenary::daemon; exit codes 0 ok, 1 runtime failure, 2 usage or configuration error.
 #include <cstdio>
 #include <iostream>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
 #include "catenary/config/daemon_config.h"
 #include "catenary/daemon/broker_options.h"
 #include "catenary/daemon/daemon.h"
+#include "catenary/daemon/history_options.h"
 #include "catenary/daemon/signals.h"
+#include "catenary/history/history_output.h"
 #include "catenary/mqtt/password_file.h"
 #include "catenary/service/replay.h"
 #include "shared_identity.h"
@@ -47,14 +51,34 @@ int check_config(const std::string& file) {
   return kExitOk;
 }
 
-int replay(const std::string& config_file, const std::string& log, const std::string& out) {
+int replay(const std::string& config_file, const std::string& log, const std::string& out,
+           const std::string& history_file) {
   std::string error;
-  const auto config = catenary::config::load_daemon_config(config_file, &error);
+  auto config = catenary::config::load_daemon_config(config_file, &error);
   if (!config) {
     std::cerr << error << "\n";
     return kExitUsage;
   }
-  const int rc = catenary::service::run_replay(config->monitor, log, out, &error);
+  // --history FILE: the trip history of the log, as the daemon writes it (its forecast and
+  // warnings go into the output too).
+  std::vector<catenary::service::Output*> outputs;
+  std::unique_ptr<catenary::history::HistoryOutput> history;
+  if (!history_file.empty()) {
+    catenary::config::add_forecast_rules(*config);
+    history = catenary::history::HistoryOutput::open(catenary::daemon::history_options(*config, history_file), &error);
+    if (!history) {
+      std::cerr << "catenaryd: --history: " << error << "\n";
+      return kExitUsage;
+    }
+    outputs.push_back(history.get());
+  }
+  const int rc = catenary::service::run_replay(config->monitor, log, out, &error, outputs);
+  if (history) {
+    const auto& c = history->history().counters();
+    std::fprintf(stderr, "history %s: %llu trips written, %llu write failures%s%s\n", history_file.c_str(),
+                 static_cast<unsigned long long>(c.trips_written), static_cast<unsigned long long>(c.write_failures),
+                 history->history().last_error().empty() ? "" : ": ", history->history().last_error().c_str());
+  }
   if (rc != 0 && !error.empty()) std::cerr << "catenaryd: " << error << "\n";
   return rc;
 }
@@ -78,13 +102,16 @@ int main(int argc, char** argv) {
                ": condition monitoring of multi-rope friction hoist catenaries over MQTT"};
   app.set_version_flag("--version", std::string("catenaryd ") + CATENARY_VERSION);
   std::string config_file = "/etc/catenaryd/catenaryd.json";
-  std::string check_file, log_file, out_file;
+  std::string check_file, log_file, out_file, history_file;
   app.add_option("--config", config_file, "configuration file (run, --replay)")->capture_default_str();
   auto* check = app.add_option("--check-config", check_file,
                                "validate a configuration file: every problem with its key path, exit 2 if bad");
   auto* replay_opt = app.add_option("--replay", log_file,
                                     "replay a recorded log (JSON Lines) through the pipeline, no broker");
   app.add_option("--out", out_file, "with --replay: write the published messages here (default stdout)")
+      ->needs(replay_opt);
+  app.add_option("--history", history_file,
+                 "with --replay: write the log's trip history to this SQLite file (docs/history.md)")
       ->needs(replay_opt);
   check->excludes(replay_opt);
   try {
@@ -94,6 +121,6 @@ int main(int argc, char** argv) {
     return rc == 0 ? kExitOk : kExitUsage;
   }
   if (!check_file.empty()) return check_config(check_file);
-  if (*replay_opt) return replay(config_file, log_file, out_file);
+  if (*replay_opt) return replay(config_file, log_file, out_file, history_file);
   return run(config_file);
 }

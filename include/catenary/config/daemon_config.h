@@ -37,12 +37,27 @@ struct BrokerConfig {
   } tls;
 };
 
+// The trip history (docs/history.md): an SQLite file the daemon writes trip by trip, the
+// forecast it publishes (estimate/forecast) and its forecast/rope-<k> warnings.
+struct HistoryConfig {
+  bool enabled = false;
+  std::string path;                       // resolved; default <state_dir>/history.sqlite
+  std::optional<double> retention_days;   // drop trips older than this before the newest
+  std::optional<double> retention_mib;    // keep the database below this many MiB
+  int baseline_trips = 3;                 // the first K trips form the commissioning baseline
+  double forecast_warn_trips = 5;         // forecast/rope-<k> warns at or below this many trips
+  int forecast_window_trips = 10;         // the newest this many trips make the trend
+  int forecast_min_trips = 4;             // fewer: no forecast
+  OptionProblems problems() const;
+};
+
 struct DaemonConfig {
   std::string file;                      // where it was read from
   std::string hoist_file;                // resolved path
   BrokerConfig broker;
   MonitorConfig monitor;
   std::string state_dir;
+  HistoryConfig history;
   std::string log_level = "info";        // trace, debug, info, warn, error
 };
 
@@ -56,6 +71,10 @@ std::optional<DaemonConfig> load_daemon_config(const std::string& file, std::str
 // problem is added to `problems` by key path. DaemonConfig::file is left empty.
 std::optional<DaemonConfig> read_daemon_config(const nlohmann::json& doc, const std::string& base_dir,
                                               json::Problems& problems);
+
+// Turns the history on and adds its forecast/rope-<k> warnings to the alarm rules (once):
+// what an enabled history section does, and `catenaryd --replay --history FILE`.
+void add_forecast_rules(DaemonConfig& config);
 
 // Adds each of `found` to `problems` at base_path + "/" + the key its field was read from:
 // `keys` maps a field ("window_s") to its key below base_path ("harmonic_window_s"); a field

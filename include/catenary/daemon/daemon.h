@@ -10,6 +10,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "catenary/alarm/outbox.h"
@@ -79,6 +80,7 @@ class Daemon {
   void republish_after_connect();
   void handle(std::vector<wire::OutMessage>& out, double now_s);
   void publish_natively(const std::vector<wire::OutMessage>& out);
+  bool output_command(std::string_view topic, std::string_view payload, double now_s, std::vector<wire::OutMessage>& out);
   void take_output_commands(double now_s, std::vector<wire::OutMessage>& out);
   void publish_event(const std::string& topic, const std::string& payload, bool retain,
                      std::uint64_t event_id);

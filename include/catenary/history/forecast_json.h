@@ -5,10 +5,9 @@
 #include <string>
 #include <vector>
 
-#include "catenary/alarm/alarm_id.h"
-#include "catenary/alarm/alarm_rule.h"
 #include "catenary/history/forecast.h"
 #include "catenary/history/trip_record.h"
+#include "catenary/wire/forecast_payload.h"
 
 namespace catenary::history {
 
@@ -31,20 +30,14 @@ struct ForecastInputs {
 };
 ForecastInputs forecast_inputs(const std::vector<TripRecord>& trips, const HoistFacts& hoist);
 
-// The estimate/forecast payload: {"t", "trip_id", "ropes": [{"rope", "trips_used", "b",
-// "b_per_trip", "b_per_trip_sigma", "b_per_hour", "resonance_b", "resonance",
-// "trips_to_resonance", "trips_to_resonance_sigma", "hours_to_resonance",
-// "hours_to_resonance_sigma", "limit_b", "trips_to_limit", "trips_to_limit_sigma",
-// "hours_to_limit", "reason"}]}; null where not known.
+// The forecast as the estimate/forecast payload (wire/forecast_payload.h); null where not known.
+wire::ForecastPayload forecast_message(const Forecast& forecast, std::int64_t trip_id);
 std::string forecast_payload(const Forecast& forecast, std::int64_t trip_id);
 
-// The forecast/rope-<k> alarm: a low alarm on the trips to resonance ("trips"), a warning at
-// or below warn_trips (deadband half a trip, meaningful in every operating state: it is
-// evaluated once per trip, at its end).
-alarm::AlarmRule forecast_rule(int rope, double warn_trips);
-// Its value for a rope: trips to resonance, or kNotApproachingTrips when the forecast has
-// none (a finite value, so that an active warning clears).
-inline constexpr double kNotApproachingTrips = 1e6;
+// The forecast/rope-<k> warning (a low alarm on the trips to resonance, unit "trips"; the
+// daemon's rule comes from the configuration, history.forecast_warn_trips): its value for a
+// rope (wire::kNotApproachingTrips when none is ahead) and its message.
+using wire::kNotApproachingTrips;
 double forecast_alarm_value(const RopeForecast& rope);
 std::string forecast_alarm_detail(const RopeForecast& rope);
 

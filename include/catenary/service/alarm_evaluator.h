@@ -12,6 +12,7 @@
 #include "catenary/config/monitor_config.h"
 #include "catenary/service/estimator_set.h"
 #include "catenary/service/prediction.h"
+#include "catenary/wire/forecast_payload.h"
 
 namespace catenary::service {
 
@@ -35,6 +36,11 @@ class AlarmEvaluator {
   // the engine's deadlines. Transitions go to `emit` in that order.
   void evaluate(const Estimates& estimates, const PredictionStatus& prediction, double now_s, double start_s,
                 const TransitionSink& emit);
+
+ // The forecast/rope-<k> warnings from a forecast an output published (estimate/forecast, once
+  // per trip): each rope's trips to resonance (wire::forecast_alarm_value). Ropes without a
+  // rule (no history configured) are left alone.
+  void evaluate_forecast(const wire::ForecastPayload& forecast, double now_s, const TransitionSink& emit);
 
  private:
   void update(const alarm::AlarmId& id, double value, double now_s, alarm::OperatingContext ctx,

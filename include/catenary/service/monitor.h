@@ -33,6 +33,7 @@ struct MonitorCounters {
   std::uint64_t predictions_applied = 0;
   std::uint64_t alarm_transitions = 0;
   std::uint64_t ticks = 0;
+  std::uint64_t forecasts_refused = 0;
 };
 
 class Monitor {
@@ -56,6 +57,11 @@ class Monitor {
   // Periodic work: every publish interval of now_s it estimates, evaluates health and alarms,
   // submits predictions and applies finished ones. Call it at least that often.
   void tick(double now_s, std::vector<wire::OutMessage>& out);
+
+  // What the outputs published in answer (service/output.h), read back: estimate/forecast
+  // (the history's, after each trip) updates the forecast/rope-<k> alarms. Other messages are
+  // ignored; a forecast that cannot be read is counted (forecasts_refused).
+  void read_back(const std::vector<wire::OutMessage>& answers, double now_s, std::vector<wire::OutMessage>& out);
 
   // Takes a finished prediction, if any, without waiting for the next interval.
   void poll_predictions(double now_s, std::vector<wire::OutMessage>& out);

@@ -29,6 +29,16 @@ class Output {
   // `more`. Must not block: an output that does I/O that can stall keeps it off this path.
   virtual void consume(const std::vector<wire::OutMessage>& messages, double now_s,
                        std::vector<wire::OutMessage>& more) = 0;
+  // A command on cmd/<name> that this output serves itself (e.g. history/baseline): true when
+  // it took it, its reply (event/command) goes to `more`. Asked before the pipeline's own.
+  virtual bool command(std::string_view name, std::string_view payload, double now_s,
+                       std::vector<wire::OutMessage>& more) {
+    (void)name;
+    (void)payload;
+    (void)now_s;
+    (void)more;
+    return false;
+  }
   // Commands that arrived since the last call.
   virtual std::vector<InboundCommand> take_commands() { return {}; }
   // Periodic upkeep at clock time now_s (at least every publish interval).

@@ -1,7 +1,7 @@
-// The hook for the trip history database (SQLite, written elsewhere): the page's History view
-// asks it for the recorded trips. Until a backend exists the service holds NoTripHistory,
-// which says why there is nothing; a backend implements TripHistory and is chosen in
-// make_trip_history() from /web/history_db (docs/web.md, "History").
+// The page's History view: the trip history database (SQLite, written by catenaryd,
+// docs/history.md) read read-only. make_trip_history() gives the reader of /web/history_db
+// (by default the daemon's history.path when its history is enabled), or NoTripHistory, which
+// says why there is nothing.
 #pragma once
 
 #include <memory>
@@ -14,8 +14,10 @@ namespace catenary::web {
 class TripHistory {
  public:
   virtual ~TripHistory() = default;
-  // {"available": bool, "reason": string (when not), "trips": [...]}: the newest trips first,
-  // at most `limit`.
+  // GET /api/history (docs/web.md, "History"): {"available": bool, "reason" (when not),
+  // "file", "trips": [the newest `limit` trips, oldest first, each with its ropes, grooves and
+  // the comparison with the baseline], "baseline": [trip ids], "forecast": the estimate/forecast
+  // payload after the newest trip or null, "warn_trips"}.
   virtual nlohmann::json trips(int limit) const = 0;
 };
 
@@ -30,7 +32,9 @@ class NoTripHistory final : public TripHistory {
   std::string reason_;
 };
 
-// The history of database `path` ("" : none configured).
+// The history of database `path` ("" : none configured). The file is opened read-only at each
+// request (a missing file, or one that is not a trip history, answers available: false with
+// the reason), so trips written meanwhile appear.
 std::unique_ptr<TripHistory> make_trip_history(const std::string& path);
 
 }  // namespace catenary::web

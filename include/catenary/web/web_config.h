@@ -26,7 +26,7 @@ struct WebOptions {
   int max_event_streams = 16;               // open /api/events at once
   std::string static_dir;                   // the page's files (index.html, app.js, style.css)
   std::string chartjs_dir = "/usr/share/javascript/chart.js";  // Debian's libjs-chart.js
-  std::string history_db;                   // the trip history database (hook: none yet)
+  std::string history_db;                   // the trip history database (default: the daemon's history.path when enabled)
   int curve_points = 25;                    // b values of a predicted-amplitude curve
   double curve_min_interval_s = 30;         // a catenary's curve is recomputed at most this often
   double command_timeout_s = 5;             // wait for catenaryd's event/command reply

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -37,6 +38,20 @@ struct ParsedCommand {
   std::string refusal;
   std::string alarm;
 };
+
+// cmd/history/baseline {"from_trip": id, "to_trip": id (default from_trip), "by": "name"}:
+// the stored trips from_trip..to_trip become the history's baseline (docs/history.md).
+inline constexpr std::string_view kBaselineCommand = "history/baseline";
+struct BaselineCommand {
+  std::int64_t from_trip = 0;
+  std::int64_t to_trip = 0;
+  std::string by = "operator";
+};
+struct ParsedBaselineCommand {
+  std::optional<BaselineCommand> command;
+  std::string refusal;
+};
+ParsedBaselineCommand parse_baseline_command(std::string_view payload);
 
 // `name` is the topic below cmd/ ("alarm/ack").
 ParsedCommand parse_command(std::string_view name, std::string_view payload);
