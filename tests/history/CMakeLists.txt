@@ -34,12 +34,11 @@ target_compile_definitions(history_drift_tests PRIVATE HISTORY_DRIFT_DIR="${DRIF
 add_dependencies(history_drift_tests catenary-synth catenaryd)
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_SOURCE_DIR}/drift_fixtures.cmake)
 
-# The history as the daemon writes it: catenaryd with a broker, killed mid-write, restarted.
+# The history as catenaryd writes it: killed mid-write; the baseline command through a broker.
 catenary_test(history_daemon_tests
   SOURCES daemon_history_test.cc
   LIBS catenary_test_broker nlohmann_json::nlohmann_json PkgConfig::SQLITE3)
 target_compile_definitions(history_daemon_tests PRIVATE
   HISTORY_DRIFT_DIR="${DRIFT_DIR}"
-  CATENARYD_BINARY="$<TARGET_FILE:catenaryd>"
-  CATENARY_REPLAY_BINARY="$<TARGET_FILE:catenary-replay>")
-add_dependencies(history_daemon_tests catenaryd catenary-replay)
+  CATENARYD_BINARY="$<TARGET_FILE:catenaryd>")
+add_dependencies(history_daemon_tests catenaryd)
