@@ -24,6 +24,7 @@
 #include "catenary/config/monitor_config.h"
 #include "catenary/service/estimator_set.h"
 #include "catenary/service/prediction.h"
+#include "catenary/wire/forecast_payload.h"
 
 namespace catenary::service {
 
@@ -53,6 +54,10 @@ class AlarmEvaluator {
   // The alarms whose marks changed in evaluations since the last call (their retained state
   // is to be published again: a mark is no transition).
   std::vector<alarm::AlarmId> take_marks_changed();
+  // The forecast/rope-<k> warnings from a forecast an output published (estimate/forecast, once
+  // per trip): each rope's trips to resonance (wire::forecast_alarm_value). Ropes without a
+  // rule (no history configured) are left alone.
+  void evaluate_forecast(const wire::ForecastPayload& forecast, double now_s, const TransitionSink& emit);
 
  private:
   struct Policy {
