@@ -15,6 +15,7 @@ target_compile_features(catenary_alarm PUBLIC cxx_std_20)
 add_library(catenary_alarm_store
   state_file_json.cc
   durable_file.cc
+  installation.cc
   outbox.cc
   state_store.cc)
 add_library(catenary::alarm_store ALIAS catenary_alarm_store)

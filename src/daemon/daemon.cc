@@ -12,6 +12,7 @@
 #include "catenary/daemon/broker_options.h"
 #include "catenary/daemon/journal_log.h"
 #include "catenary/daemon/signals.h"
+#include "catenary/alarm/installation.h"
 
 #ifndef CATENARY_VERSION
 #define CATENARY_VERSION "unknown"
@@ -83,6 +84,15 @@ bool Daemon::init(const std::string& config_file, std::string* error, int* exit_
     return false;
   }
   for (const auto& w : outbox_->warnings()) logger_->warn("outbox: {}", w);
+  // Before anything is published: the (installation id, run) every event carries.
+  auto installation = alarm::start_installation(config_->state_dir, error);
+  if (!installation) return false;
+  for (const auto& w : installation->warnings) logger_->error("installation id: {}", w);
+  origin_ = {installation->id, installation->run};
+  logger_->info("installation {} run {}{}", origin_.installation_id, origin_.run,
+                !installation->persisted ? " (for this run only: see above)"
+                : installation->created  ? " (a new installation id)"
+                                         : "");
 
   predictor_ = std::make_unique<service::BackgroundPredictor>();
   monitor_ = std::make_unique<service::Monitor>(config_->monitor, *predictor_);
@@ -127,7 +137,7 @@ bool Daemon::init(const std::string& config_file, std::string* error, int* exit_
 
 bool Daemon::make_client(std::string* error) {
   mqtt::Options o = client_options_;
-  o.online_payload = online_status_payload(wall_s());
+  o.online_payload = wire::with_origin(online_status_payload(wall_s()), origin_);
   mqtt::Handlers h;
   h.on_connected = [this](bool) { connected_event_ = true; };
   h.on_delivered = [this](int mid, bool ok, int reason) { on_delivered(mid, ok, reason); };
@@ -194,11 +204,13 @@ void Daemon::save_state() {
 // dropped and logged: outputs must not feed each other in a loop).
 void Daemon::handle(std::vector<OutMessage>& out, double now_s) {
   if (out.empty()) return;
+  for (OutMessage& m : out) wire::stamp_origin(m, origin_);
   publish_natively(out);
   std::vector<OutMessage> more;
   for (const auto& o : outputs_) o->consume(out, now_s, more);
   out.clear();
   if (more.empty()) return;
+  for (OutMessage& m : more) wire::stamp_origin(m, origin_);
   publish_natively(more);
   std::vector<OutMessage> again;
   for (const auto& o : outputs_) o->consume(more, now_s, again);
@@ -242,8 +254,11 @@ void Daemon::publish_natively(const std::vector<OutMessage>& out) {
 // them itself after the reconnect, publishing them again would only add duplicates).
 void Daemon::republish_after_connect() {
   ++counters_.reconnect_republishes;
-  const std::vector<OutMessage> states = monitor_->alarm_states();
-  for (const OutMessage& m : states) publish_plain(m);
+  std::vector<OutMessage> states = monitor_->alarm_states();
+  for (OutMessage& m : states) {
+    wire::stamp_origin(m, origin_);
+    publish_plain(m);
+  }
   std::size_t again = 0;
   for (const alarm::OutboxMessage& m : outbox_->pending()) {
     {

@@ -81,7 +81,10 @@ void Daemon::reload() {
     if (!make_client(&why)) logger_->error("the new MQTT client did not start: {}", why);
   } else {
     std::vector<wire::OutMessage> states = monitor_->alarm_states();
-    for (const auto& m : states) publish_plain(m);
+    for (auto& m : states) {
+      wire::stamp_origin(m, origin_);
+      publish_plain(m);
+    }
   }
   save_state();
   logger_->info("configuration reloaded from {}", config_->file);

@@ -26,7 +26,8 @@ std::string Daemon::status_line() const {
   o << (client_->connected() ? "connected to " : "not connected to ") << client_options_.host << ":"
     << client_options_.port << "; messages " << in.messages << " (" << rejected << " bad); alarms active "
     << active << "; events " << m.alarm_transitions << ", pending " << outbox_->pending_count()
-    << "; predictions " << m.predictions_applied << "; connects " << s.connects;
+    << "; predictions " << m.predictions_applied << "; connects " << s.connects << "; installation "
+    << origin_.installation_id << " run " << origin_.run;
   if (const auto refused = delivery_failures_.load()) o << "; events refused by the broker " << refused;
   if (const auto failed = outbox_mark_failures_.load() + counters_.outbox_failures + counters_.state_save_failures)
     o << "; STATE DIRECTORY WRITE FAILURES " << failed;

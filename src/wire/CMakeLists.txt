@@ -7,6 +7,7 @@ add_library(catenary_wire
   command.cc
   estimate_payloads.cc
   message_ingest.cc
+  origin.cc
   payload_decoder.cc
   payload_encoder.cc
   prediction_payloads.cc

@@ -7,6 +7,7 @@ catenary_test(alarm_tests
     alarm_engine_test.cc
     alarm_id_test.cc
     durable_file_test.cc
+    installation_test.cc
     state_file_json_test.cc
     outbox_test.cc
     state_store_test.cc

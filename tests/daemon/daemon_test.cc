@@ -12,6 +12,7 @@
 #include <set>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -241,6 +242,86 @@ TEST_F(DaemonTest, SigkillThenRestartKeepsAlarmStatesAndNeverReusesEventIds) {
   EXPECT_GT(parse(ev->payload).value("id", std::uint64_t{0}), first_max);
   d.signal(SIGTERM);
   EXPECT_EQ(d.wait(kWait), 0);
+}
+
+// Every event carries the installation id of its state directory and the run (its start);
+// a restart keeps the id and raises the run; a deleted state directory gives a new id, so
+// that a receiver deduplicating by (installation_id, run, id) keeps every event although the
+// ids start again at 1 (by id alone it would drop them).
+TEST_F(DaemonTest, ARestartKeepsTheInstallationIdAndRaisesTheRunALostStateDirectoryGetsANewOne) {
+  MosquittoBroker broker;
+  ASSERT_TRUE(broker.start());
+  const std::string config = write_config(test_config(broker.port(), prefix_, dir_.file("state")));
+  const std::string events = prefix_ + "/event/alarm";
+  struct Run {
+    std::string installation_id;
+    std::uint64_t run = 0;
+    std::vector<json> events;
+  };
+  std::vector<Run> runs;
+  // Each run acknowledges an alarm not acknowledged before (a restored state makes no new
+  // transition of its own): an event in every run.
+  auto one_run = [&](int n, const std::string& subject) {
+    TestObserver obs(broker.port(), "obs-run" + std::to_string(n) + "-" + prefix_.substr(5));
+    ASSERT_TRUE(obs.subscribe(prefix_ + "/#", 1));
+    DaemonProcess d({"--config", config}, dir_.file("daemon-run" + std::to_string(n) + ".log"));
+    // The never-received streams raise their sensor alarms after the 1 s grace.
+    ASSERT_TRUE(obs.wait_for([&](const auto& m) {
+      return m.topic == prefix_ + "/alarm/sensor/" + subject && parse(m.payload).value("active", false);
+    }, kWait)) << d.log();
+    ASSERT_EQ(obs.publish(prefix_ + "/cmd/alarm/ack", R"({"alarm":"sensor/)" + subject + R"("})", 1), 0);
+    ASSERT_TRUE(obs.wait_for([&](const auto& m) {
+      const json j = parse(m.payload);
+      return m.topic == events && j.value("cause", "") == "ack" && j.value("subject", "") == subject;
+    }, kWait)) << d.log();
+    d.signal(SIGTERM);
+    ASSERT_EQ(d.wait(kWait), 0) << d.log();
+    Run r;
+    for (const auto& m : obs.received()) {
+      const json j = parse(m.payload);
+      if (m.topic == prefix_ + "/status" && j.value("state", "") == "online") {
+        r.installation_id = j.value("installation_id", "");
+        r.run = j.value("run", std::uint64_t{0});
+      }
+      if (m.topic == events) r.events.push_back(j);
+    }
+    ASSERT_FALSE(r.events.empty());
+    for (const json& e : r.events) {
+      EXPECT_EQ(e.value("installation_id", ""), r.installation_id) << e.dump();
+      EXPECT_EQ(e.value("run", std::uint64_t{0}), r.run) << e.dump();
+    }
+    const json file = parse(read_text(dir_.file("state/installation.json")));
+    EXPECT_EQ(file.value("installation_id", ""), r.installation_id);
+    EXPECT_EQ(file.value("run", std::uint64_t{0}), r.run);
+    runs.push_back(r);
+  };
+  one_run(1, "winder-speed");
+  one_run(2, "drum-deflection");
+  ASSERT_FALSE(HasFailure());
+  std::filesystem::remove_all(dir_.file("state"));
+  one_run(3, "winder-speed");
+  ASSERT_EQ(runs.size(), 3u);
+
+  EXPECT_EQ(runs[0].installation_id.size(), 32u);
+  EXPECT_EQ(runs[0].run, 1u);
+  EXPECT_EQ(runs[1].installation_id, runs[0].installation_id);
+  EXPECT_EQ(runs[1].run, 2u);
+  EXPECT_NE(runs[2].installation_id, runs[0].installation_id);
+  EXPECT_EQ(runs[2].run, 1u);
+  // The third run counts from 1 again: the ids collide with the first run's...
+  EXPECT_EQ(runs[2].events.front().value("id", std::uint64_t{0}), 1u);
+  std::set<std::uint64_t> ids;
+  std::set<std::tuple<std::string, std::uint64_t, std::uint64_t>> keys;
+  std::size_t total = 0;
+  for (const Run& r : runs)
+    for (const json& e : r.events) {
+      ++total;
+      ids.insert(e.value("id", std::uint64_t{0}));
+      keys.emplace(e.value("installation_id", ""), e.value("run", std::uint64_t{0}), e.value("id", std::uint64_t{0}));
+    }
+  EXPECT_LT(ids.size(), total);
+  // ...the key does not: every event is kept.
+  EXPECT_EQ(keys.size(), total);
 }
 
 TEST_F(DaemonTest, EventsRaisedWhileTheBrokerIsDownArriveAfterItReturnsEvenAcrossAKill) {

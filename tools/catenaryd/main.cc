@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "catenary/alarm/installation.h"
 #include "catenary/config/daemon_config.h"
 #include "catenary/daemon/broker_options.h"
 #include "catenary/daemon/daemon.h"
@@ -44,6 +45,13 @@ int check_config(const std::string& file) {
   std::cout << file << ": ok: hoist " << m.hoist.site << "/" << m.hoist.hoist << " (" << m.hoist.rope_count()
             << " ropes), prefix " << m.topic_prefix << ", broker " << config->broker.host << ":"
             << config->broker.port << ", " << m.rules.size() << " alarms, state in " << config->state_dir << "\n";
+  // The installation id and the last run the state directory holds (docs/interface.md, "Event
+  // identity"): for a comparison with what a receiver sees.
+  const auto installation = catenary::alarm::read_installation(config->state_dir, &why);
+  if (installation)
+    std::cout << file << ": installation " << installation->id << ", last run " << installation->run << "\n";
+  else
+    std::cout << file << ": no installation id read: " << why << "\n";
   return kExitOk;
 }
 

@@ -23,6 +23,7 @@
 #include "catenary/service/output.h"
 #include "catenary/service/predictor.h"
 #include "catenary/wire/message.h"
+#include "catenary/wire/origin.h"
 
 namespace spdlog {
 class logger;
@@ -98,6 +99,8 @@ class Daemon {
   std::unique_ptr<alarm::Outbox> outbox_;
   std::unique_ptr<service::BackgroundPredictor> predictor_;
   std::unique_ptr<service::Monitor> monitor_;
+  // This start's installation id and run (installation.json), stamped on every event.
+  wire::Origin origin_;
   // The outputs beside the native topics (Sparkplug B, the trip history), in the order they
   // are given each batch.
   std::vector<std::unique_ptr<service::Output>> outputs_;
