@@ -36,7 +36,7 @@ catenary_test(config_tests
   LIBS catenary::config)
 
 add_subdirectory(tools)
-foreach(area estimate ingest wire alarm mqtt service synth log_tools daemon fuzz faults e2e web sparkplug history browser)
+foreach(area estimate ingest wire alarm mqtt service synth log_tools daemon fuzz faults e2e fleet web sparkplug history browser)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()
