@@ -29,7 +29,9 @@ set(_catenary_manpages
   "catenary-synth|1|User Commands"
   "catenary-replay|1|User Commands"
   "catenary-record|1|User Commands"
-  "catenary-watch|1|User Commands")
+  "catenary-watch|1|User Commands"
+  "catenary-report|1|User Commands"
+  "catenary-web|8|System Manager's Manual")
 
 if(CATENARY_MANPAGES)
   if(NOT CATENARY_GO_MD2MAN OR NOT CATENARY_GZIP)
@@ -128,14 +130,18 @@ ISA-18.2 alarms for SCADA before adjacent ropes can collide.
 
 The package holds the daemon with its systemd units (catenaryd.service,
 and catenaryd@.service for further hoists on the same machine), the
-example configuration in /etc/catenaryd, and the tools catenary-sim,
-catenary-synth, catenary-replay, catenary-record and catenary-watch.")
+example configuration in /etc/catenaryd, the engineer's web page
+catenary-web (catenary-web.service), and the tools catenary-sim,
+catenary-synth, catenary-replay, catenary-record, catenary-watch and
+catenary-report.")
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_PRIORITY optional)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
-# catenary-sim draws its plots with gnuplot; a broker and its clients are usually elsewhere.
-set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "gnuplot-nox | gnuplot")
+# catenary-sim draws its plots with gnuplot, catenary-web's page its charts with Debian's
+# Chart.js (served from /usr/share/javascript/chart.js); a broker and its clients are usually
+# elsewhere.
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "gnuplot-nox | gnuplot, libjs-chart.js")
 set(CPACK_DEBIAN_PACKAGE_SUGGESTS "mosquitto, mosquitto-clients")
 set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA
     ${_gen}/conffiles ${_gen}/postinst ${_gen}/prerm ${_gen}/postrm)

@@ -43,6 +43,7 @@ int usage(const std::string& message) {
 
 int main(int argc, char** argv) {
   CLI::App app{"catenary-report: the trip history as one HTML file (plots, forecast, baseline, alarm statistics)"};
+  app.set_version_flag("--version", std::string("catenary-report ") + CATENARY_VERSION);
   std::string history_file, out_file, from_text, to_text;
   app.add_option("--history", history_file, "the history database (docs/history.md)");
   app.add_option("--out", out_file, "the HTML file to write");
