@@ -265,9 +265,11 @@ TEST_F(DaemonTest, ARestartKeepsTheInstallationIdAndRaisesTheRunALostStateDirect
     TestObserver obs(broker.port(), "obs-run" + std::to_string(n) + "-" + prefix_.substr(5));
     ASSERT_TRUE(obs.subscribe(prefix_ + "/#", 1));
     DaemonProcess d({"--config", config}, dir_.file("daemon-run" + std::to_string(n) + ".log"));
-    // The never-received streams raise their sensor alarms after the 1 s grace.
+    // The never-received streams raise their sensor alarms after the 1 s grace (unacked: not
+    // the retained state of an earlier run).
     ASSERT_TRUE(obs.wait_for([&](const auto& m) {
-      return m.topic == prefix_ + "/alarm/sensor/" + subject && parse(m.payload).value("active", false);
+      const json j = parse(m.payload);
+      return m.topic == prefix_ + "/alarm/sensor/" + subject && j.value("active", false) && !j.value("acked", true);
     }, kWait)) << d.log();
     ASSERT_EQ(obs.publish(prefix_ + "/cmd/alarm/ack", R"({"alarm":"sensor/)" + subject + R"("})", 1), 0);
     ASSERT_TRUE(obs.wait_for([&](const auto& m) {

@@ -193,8 +193,9 @@ Hoist make_hoist(const TempDir& dir, const std::string& name, const std::string&
   h.log = dir.file(name + ".log");
   std::ofstream out(h.log);
   for (std::string line : read_lines(synth_log)) {
-    for (auto at = line.find(from); at != std::string::npos; at = line.find(from, at))
-      line.replace(at, from.size(), "\"" + prefix + "/");
+    const std::string to = "\"" + prefix + "/";
+    for (auto at = line.find(from); at != std::string::npos; at = line.find(from, at + to.size()))
+      line.replace(at, from.size(), to);
     out << line << "\n";
   }
   return h;
@@ -348,7 +349,9 @@ TEST(Fleet, TwoHoistsBridgedToACentreLoseNoEventThroughACentralOutageAndALinkCut
     for (const json& e : events) {
       EXPECT_EQ(e.value("installation_id", ""), installation[h->prefix]) << e.dump();
       EXPECT_EQ(e.value("run", 0), 1) << e.dump();
-      if (e.contains("id")) EXPECT_EQ(e["id"].get<std::uint64_t>(), next_id++) << h->prefix << ": " << e.dump();
+      if (e.contains("id")) {
+        EXPECT_EQ(e["id"].get<std::uint64_t>(), next_id++) << h->prefix << ": " << e.dump();
+      }
     }
   }
   EXPECT_NE(installation[kMain], installation[kNorth]);
