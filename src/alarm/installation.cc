@@ -17,11 +17,11 @@ namespace catenary::alarm {
 
 namespace {
 
-constexpr const char* kFormat = "catenaryd-installation";
-constexpr int kVersion = 1;
-constexpr std::size_t kIdBytes = 16;
+constexpr const char* kInstallationFormat = "catenaryd-installation";
+constexpr int kInstallationVersion = 1;
+constexpr std::size_t kInstallationIdBytes = 16;
 
-bool fill_random(unsigned char* buf, std::size_t n) {
+bool fill_random_bytes(unsigned char* buf, std::size_t n) {
   std::size_t got = 0;
   while (got < n) {
     const ssize_t r = ::getrandom(buf + got, n - got, 0);
@@ -45,57 +45,57 @@ bool fill_random(unsigned char* buf, std::size_t n) {
   return got == n;
 }
 
-bool valid_id(const std::string& id) {
-  if (id.size() != 2 * kIdBytes) return false;
+bool valid_installation_id(const std::string& id) {
+  if (id.size() != 2 * kInstallationIdBytes) return false;
   for (char c : id)
     if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'))) return false;
   return true;
 }
 
-std::string file_text(const std::string& id, std::uint64_t run) {
-  nlohmann::json j = {{"format", kFormat}, {"version", kVersion}, {"installation_id", id}, {"run", run}};
+std::string installation_file_text(const std::string& id, std::uint64_t run) {
+  nlohmann::json j = {{"format", kInstallationFormat}, {"version", kInstallationVersion}, {"installation_id", id}, {"run", run}};
   return j.dump(1) + "\n";
 }
 
-enum class Read { kOk, kMissing, kUnreadable, kInvalid };
+enum class InstallationRead { kOk, kMissing, kUnreadable, kInvalid };
 
-Read read_file(const std::string& file, std::string* id, std::uint64_t* run, std::string* error) {
+InstallationRead read_installation_file(const std::string& file, std::string* id, std::uint64_t* run, std::string* error) {
   std::string text;
   switch (durable::read_file(file, &text, error)) {
-    case durable::ReadStatus::kMissing: return Read::kMissing;
-    case durable::ReadStatus::kFailed: return Read::kUnreadable;
+    case durable::ReadStatus::kMissing: return InstallationRead::kMissing;
+    case durable::ReadStatus::kFailed: return InstallationRead::kUnreadable;
     case durable::ReadStatus::kOk: break;
   }
   std::string parse_error;
   const auto doc = json::parse_text(text, &parse_error);
   if (!doc) {
     *error = file + ": not valid JSON: " + parse_error;
-    return Read::kInvalid;
+    return InstallationRead::kInvalid;
   }
-  if (!doc->is_object() || doc->value("format", "") != kFormat) {
-    *error = file + ": not an installation file (expected \"format\": \"" + kFormat + "\")";
-    return Read::kInvalid;
+  if (!doc->is_object() || doc->value("format", "") != kInstallationFormat) {
+    *error = file + ": not an installation file (expected \"format\": \"" + kInstallationFormat + "\")";
+    return InstallationRead::kInvalid;
   }
   const auto i = doc->find("installation_id");
-  if (i == doc->end() || !i->is_string() || !valid_id(i->get<std::string>())) {
+  if (i == doc->end() || !i->is_string() || !valid_installation_id(i->get<std::string>())) {
     *error = file + ": installation_id: expected 32 lower-case hex digits";
-    return Read::kInvalid;
+    return InstallationRead::kInvalid;
   }
   const auto r = doc->find("run");
   if (r == doc->end() || !r->is_number_unsigned() || r->get<std::uint64_t>() == 0) {
     *error = file + ": run: expected a whole number >= 1";
-    return Read::kInvalid;
+    return InstallationRead::kInvalid;
   }
   *id = i->get<std::string>();
   *run = r->get<std::uint64_t>();
-  return Read::kOk;
+  return InstallationRead::kOk;
 }
 
 }  // namespace
 
 std::optional<std::string> random_installation_id(std::string* error) {
-  std::array<unsigned char, kIdBytes> b{};
-  if (!fill_random(b.data(), b.size())) {
+  std::array<unsigned char, kInstallationIdBytes> b{};
+  if (!fill_random_bytes(b.data(), b.size())) {
     *error = "cannot obtain random bytes for the installation id (getrandom and /dev/urandom failed)";
     return std::nullopt;
   }
@@ -113,7 +113,7 @@ std::optional<Installation> start_installation(const std::string& dir, std::stri
   Installation in;
   std::string id, why;
   std::uint64_t run = 0;
-  const Read r = read_file(file, &id, &run, &why);
+  const InstallationRead r = read_installation_file(file, &id, &run, &why);
   const auto fresh = [&]() -> bool {
     auto made = random_installation_id(error);
     if (!made) return false;
@@ -123,14 +123,14 @@ std::optional<Installation> start_installation(const std::string& dir, std::stri
     return true;
   };
   switch (r) {
-    case Read::kOk:
+    case InstallationRead::kOk:
       in.id = id;
       in.run = run + 1;
       break;
-    case Read::kMissing:
+    case InstallationRead::kMissing:
       if (!fresh()) return std::nullopt;
       break;
-    case Read::kInvalid: {
+    case InstallationRead::kInvalid: {
       const std::string bad = file + ".bad";
       in.warnings.push_back(why + "; kept as " + bad + ", a new installation id is made");
       if (std::rename(file.c_str(), bad.c_str()) != 0)
@@ -138,14 +138,14 @@ std::optional<Installation> start_installation(const std::string& dir, std::stri
       if (!fresh()) return std::nullopt;
       break;
     }
-    case Read::kUnreadable:
+    case InstallationRead::kUnreadable:
       // Not corruption: the file stays for the next start to read; this run has an id nobody
       // else has, which cannot collide with any event published before or after.
       if (!fresh()) return std::nullopt;
       in.warnings.push_back(why + "; left as it is: this run uses an installation id of its own (" + in.id + ")");
       return in;
   }
-  if (!durable::replace_file(file, file_text(in.id, in.run), &why)) {
+  if (!durable::replace_file(file, installation_file_text(in.id, in.run), &why)) {
     // (id, run) is not on disk: the next start would use the same pair again.
     const std::string was = in.id + " run " + std::to_string(in.run);
     if (!fresh()) return std::nullopt;
@@ -159,11 +159,11 @@ std::optional<Installation> start_installation(const std::string& dir, std::stri
 std::optional<Installation> read_installation(const std::string& dir, std::string* error) {
   const std::string file = dir + "/" + kInstallationFileName;
   Installation in;
-  switch (read_file(file, &in.id, &in.run, error)) {
-    case Read::kOk: in.persisted = true; return in;
-    case Read::kMissing: *error = file + ": no such file (made at the daemon's first start)"; return std::nullopt;
-    case Read::kUnreadable:
-    case Read::kInvalid: return std::nullopt;
+  switch (read_installation_file(file, &in.id, &in.run, error)) {
+    case InstallationRead::kOk: in.persisted = true; return in;
+    case InstallationRead::kMissing: *error = file + ": no such file (made at the daemon's first start)"; return std::nullopt;
+    case InstallationRead::kUnreadable:
+    case InstallationRead::kInvalid: return std::nullopt;
   }
   return std::nullopt;
 }

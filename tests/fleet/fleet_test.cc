@@ -391,7 +391,7 @@ TEST(Fleet, TwoHoistsBridgedToACentreLoseNoEventThroughACentralOutageAndALinkCut
             << " duplicate events dropped by the key\n"
             << "[ fleet    ] link cut " << cut_s << " s (" << during_cut << " events meanwhile); central outage "
             << std::chrono::duration<double>(kOutage).count() << " s (main " << outage_main << ", north "
-            << outage_north << " events meanwhile); replays " << replay_s << " s\n"
+            << outage_north << " events meanwhile); the replays were done " << replay_s << " s after their start\n"
             << "[ fleet    ] retained topics compared: " << rs.size() << " (" << alarm_states << " alarm states)\n"
             << "[ fleet    ] total " << seconds_since(t_start) << " s" << std::endl;
 }
