@@ -8,6 +8,7 @@ add_library(catenary_wire
   estimate_payloads.cc
   forecast_payload.cc
   message_ingest.cc
+  origin.cc
   payload_decoder.cc
   payload_encoder.cc
   prediction_payloads.cc

@@ -4,6 +4,7 @@ catenary_test(wire_tests
     bad_payloads_test.cc
     forecast_payload_test.cc
     message_ingest_test.cc
+    origin_test.cc
     payload_decoder_test.cc
     recorded_log_test.cc
     topic_map_test.cc
