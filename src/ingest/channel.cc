@@ -7,6 +7,11 @@ bool is_indexed(ChannelKind kind) {
          kind == ChannelKind::kCatenaryTransverse;
 }
 
+bool is_optional_input(ChannelKind kind) {
+  return kind == ChannelKind::kWinderPosition || kind == ChannelKind::kWinderPayload ||
+         kind == ChannelKind::kCatenaryTransverse;
+}
+
 std::string channel_name(ChannelId c) {
   const std::string k = std::to_string(c.index);
   switch (c.kind) {

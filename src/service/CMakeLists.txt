@@ -17,6 +17,3 @@ target_link_libraries(catenary_service
   PUBLIC catenary::model catenary::config catenary::estimate catenary::ingest catenary::wire
          catenary::alarm Threads::Threads
   PRIVATE fmt::fmt catenary_warnings)
-# The package's unity build (tools/package) compiles a target's sources as one: monitor.cc and
-# alarm_evaluator.cc each have an optional_input() of their own in an anonymous namespace.
-set_source_files_properties(monitor.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

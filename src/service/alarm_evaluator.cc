@@ -12,11 +12,6 @@ namespace {
 
 using ingest::ChannelKind;
 
-// Inputs that a hoist may not have: their absence is not a sensor fault.
-bool optional_input(ChannelKind kind) {
-  return kind == ChannelKind::kWinderPosition || kind == ChannelKind::kWinderPayload ||
-         kind == ChannelKind::kCatenaryTransverse;
-}
 
 using alarm::AlarmType;
 using alarm::OperatingState;
@@ -117,11 +112,16 @@ void AlarmEvaluator::update(const alarm::AlarmId& id, double value, double now_s
 }
 
 void AlarmEvaluator::evaluate_forecast(const wire::ForecastPayload& f, double now_s, const TransitionSink& emit) {
-  // Meaningful in every state: the context only keeps the engine's bookkeeping (unknown here,
-  // the next evaluation sets the winder's).
-  const alarm::OperatingContext ctx{alarm::OperatingState::kUnknown};
-  for (const wire::ForecastRopePayload& r : f.ropes)
-    update(alarm::forecast_id(r.rope), wire::forecast_alarm_value(r), now_s, ctx, emit, wire::forecast_alarm_detail(r));
+  // Meaningful in every state: the context only keeps the engine's bookkeeping (the latest
+  // evaluation's, or unknown before the first; the next evaluation sets the winder's).
+  for (const wire::ForecastRopePayload& r : f.ropes) {
+    const alarm::AlarmId id = alarm::forecast_id(r.rope);
+    if (!engine_.rule(id)) continue;  // no history configured: no forecast rules
+    const auto it = policy_.find(id);
+    const alarm::OperatingContext ctx =
+        it != policy_.end() ? it->second.ctx : alarm::OperatingContext{alarm::OperatingState::kUnknown};
+    emit(engine_.update(id, wire::forecast_alarm_value(r), now_s, ctx, wire::forecast_alarm_detail(r)));
+  }
 }
 
 void AlarmEvaluator::evaluate(const Estimates& e, const PredictionStatus& prediction, double now_s, double start_s,
@@ -147,11 +147,11 @@ void AlarmEvaluator::evaluate(const Estimates& e, const PredictionStatus& predic
     bool fault = false;
     bool waiting = false;  // a required channel not heard from yet, within the grace
     for (const auto& p : h.problems) {
-      if (p.kind == ingest::HealthProblemKind::kNeverReceived && !optional_input(h.channel.kind) && in_grace) {
+      if (p.kind == ingest::HealthProblemKind::kNeverReceived && !ingest::is_optional_input(h.channel.kind) && in_grace) {
         waiting = true;
         continue;
       }
-      if (p.kind == ingest::HealthProblemKind::kNeverReceived && optional_input(h.channel.kind)) continue;
+      if (p.kind == ingest::HealthProblemKind::kNeverReceived && ingest::is_optional_input(h.channel.kind)) continue;
       fault = true;
       detail += (detail.empty() ? "" : "; ") + p.message;
     }

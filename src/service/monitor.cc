@@ -24,11 +24,6 @@ wire::TopicMap build_topics(const config::MonitorConfig& c) {
   return *wire::TopicMap::build(c.topics, &error);
 }
 
-// Inputs that a hoist may not have: their absence is not a sensor fault.
-bool optional_input(ChannelKind kind) {
-  return kind == ChannelKind::kWinderPosition || kind == ChannelKind::kWinderPayload ||
-         kind == ChannelKind::kCatenaryTransverse;
-}
 
 }  // namespace
 
@@ -231,7 +226,7 @@ void Monitor::publish_estimates(const Estimates& e, double now_s, std::vector<wi
   std::vector<wire::HealthProblemLine> problems;
   for (const auto& h : e.health)
     for (const auto& p : h.problems)
-      if (!(optional_input(h.channel.kind) && p.kind == ingest::HealthProblemKind::kNeverReceived))
+      if (!(ingest::is_optional_input(h.channel.kind) && p.kind == ingest::HealthProblemKind::kNeverReceived))
         problems.push_back({h.name, p.message});
   publish(Kind::kEstimate, std::string(wire::kHealthPath),
           wire::health_json(ingestor_.counters(), problems, now_s, counters_.predictions_applied,

@@ -37,6 +37,3 @@ target_compile_definitions(catenary_web PRIVATE
 target_compile_features(catenary_web PUBLIC cxx_std_20)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/web/ DESTINATION ${CATENARY_WEB_STATIC_INSTALL_DIR}
         FILES_MATCHING PATTERN "*.html" PATTERN "*.js" PATTERN "*.css" PATTERN "*.svg")
-# Not in the package's unity build (tools/package): some of its sources name nlohmann::json
-# `json` at namespace scope, which hides catenary::json for the sources compiled after them.
-set_target_properties(catenary_web PROPERTIES UNITY_BUILD OFF)

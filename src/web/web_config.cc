@@ -15,15 +15,15 @@ std::string resolve(const std::filesystem::path& base, const std::string& path) 
 }  // namespace
 
 std::optional<WebOptions> read_web_options(const nlohmann::json* section, const std::string& base_dir,
-                                           const config::HoistDescription& hoist, json::Problems& problems) {
-  using json::Range;
+                                           const config::HoistDescription& hoist, catenary::json::Problems& problems) {
+  using catenary::json::Range;
   const size_t before = problems.list().size();
   WebOptions o;
   o.static_dir = CATENARY_WEB_STATIC_DIR;
   o.client_id = "catenary-web-" + hoist.site + "-" + hoist.hoist;
   if (!section) return o;
   const std::filesystem::path base(base_dir);
-  json::ObjectReader r(*section, "/web", problems);
+  catenary::json::ObjectReader r(*section, "/web", problems);
   if (!r.valid()) return std::nullopt;
   o.listen_address = r.string("listen_address", false).value_or(o.listen_address);
   if (o.listen_address.empty()) problems.add("/web/listen_address", "expected an address, found \"\"");
@@ -42,7 +42,7 @@ std::optional<WebOptions> read_web_options(const nlohmann::json* section, const 
   o.command_timeout_s = r.number_or("command_timeout_s", o.command_timeout_s, Range::between(0.5, 60));
   o.cookie_secure = r.boolean("cookie_secure", false).value_or(false);
   if (r.has("broker")) {
-    json::ObjectReader b = r.object("broker");
+    catenary::json::ObjectReader b = r.object("broker");
     o.client_id = b.string("client_id", false).value_or(o.client_id);
     if (o.client_id.empty()) problems.add("/web/broker/client_id", "expected a client id, found \"\"");
     if (b.has("username")) {
@@ -61,9 +61,9 @@ std::optional<WebOptions> read_web_options(const nlohmann::json* section, const 
 }
 
 std::optional<WebServiceConfig> load_web_service_config(const std::string& file, std::string* error) {
-  json::Problems problems;
+  catenary::json::Problems problems;
   std::optional<WebServiceConfig> out;
-  if (const auto doc = json::parse_file(file, problems, 1 << 20)) {
+  if (const auto doc = catenary::json::parse_file(file, problems, 1 << 20)) {
     const std::string base = std::filesystem::path(file).parent_path().string();
     if (auto daemon = config::read_daemon_config(*doc, base, problems)) {
       const nlohmann::json* section = doc->is_object() && doc->contains("web") ? &(*doc)["web"] : nullptr;

@@ -19,6 +19,3 @@ target_link_libraries(catenary-sim PRIVATE catenary_version
   CLI11::CLI11 nlohmann_json::nlohmann_json Boost::iostreams Boost::filesystem Threads::Threads
   catenary_warnings)
 install(TARGETS catenary-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-# Not in the package's unity build (tools/package): curve.cc and sweep.cc each have a
-# kMaxPoints of their own in an anonymous namespace.
-set_target_properties(catenary-sim PROPERTIES UNITY_BUILD OFF)

@@ -24,7 +24,7 @@ namespace catenary::sim {
 
 namespace {
 
-constexpr long kMaxPoints = 100'000;
+constexpr long kMaxCurvePoints = 100'000;
 
 struct CurveOptions {
   StudyOptions study;
@@ -55,8 +55,8 @@ void check_plot(const std::string& plot) {
 
 int run_curve(const CurveOptions& o) {
   if (o.b_to < o.b_from) throw InputError("--b-to " + general(o.b_to) + " is below --b-from " + general(o.b_from));
-  if ((o.b_to - o.b_from) / o.b_step + 1 > double(kMaxPoints))
-    throw InputError("--b-step " + general(o.b_step) + ": more than the limit of " + std::to_string(kMaxPoints) + " points");
+  if ((o.b_to - o.b_from) / o.b_step + 1 > double(kMaxCurvePoints))
+    throw InputError("--b-step " + general(o.b_step) + ": more than the limit of " + std::to_string(kMaxCurvePoints) + " points");
   check_plot(o.plot);
   if (!o.csv.empty()) check_writable("--csv", o.csv);
   const StudySetup s = prepare_study(o.study, false);

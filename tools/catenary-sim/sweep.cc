@@ -21,7 +21,7 @@ namespace catenary::sim {
 
 namespace {
 
-constexpr long kMaxPoints = 10'000;
+constexpr long kMaxSweepPoints = 10'000;
 // A b-to within this fraction of a step of the grid counts as on it (float accumulation).
 constexpr double kGridTolerance = 1e-6;
 
@@ -60,9 +60,9 @@ int run_sweep(const SweepOptions& o) {
   if (o.b_to < o.b_from)
     throw InputError("--b-to " + general(o.b_to) + " is below --b-from " + general(o.b_from));
   const double span_steps = (o.b_to - o.b_from) / o.b_step;
-  if (span_steps + 1 > double(kMaxPoints))
+  if (span_steps + 1 > double(kMaxSweepPoints))
     throw InputError("--b-step " + general(o.b_step) + ": " + general(std::floor(span_steps) + 1) +
-                     " points, more than the limit of " + std::to_string(kMaxPoints));
+                     " points, more than the limit of " + std::to_string(kMaxSweepPoints));
   // b_i = b0 + i db, i = 0..count-1: computed, not accumulated; b-to included when on the grid.
   const long count = long(std::floor(span_steps + kGridTolerance)) + 1;
   if (!o.plot.empty()) {

@@ -32,6 +32,10 @@ struct ChannelId {
 // True for the kinds numbered 1..n (sheave, equalizer, catenary).
 bool is_indexed(ChannelKind kind);
 
+// True for the inputs a hoist may not have (position, payload, transverse): their absence is
+// not a sensor fault.
+bool is_optional_input(ChannelKind kind);
+
 // The channel's name as used in `sensor` alarm subjects and logs: `sheave-4-deflection`,
 // `drum-deflection`, `cylinder-2-pressure`, `winder-speed`, `winder-position`,
 // `winder-payload`, `catenary-3-transverse`.
