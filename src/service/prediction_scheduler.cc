@@ -65,6 +65,7 @@ PredictionScheduler::PredictionScheduler(const config::MonitorConfig& config, Pr
 
 void PredictionScheduler::observe(const Estimates& e) {
   live_load_ = e.load.valid ? std::optional(e.load.load) : std::nullopt;
+  speed_from_fallback_ = e.state_source != StateSource::kSpeed;
   for (const estimate::Trip& trip : e.completed_trips) {
     const estimate::TripProfileConversion c = estimate::to_trip_profile(trip, config_.hoist.standard_trip);
     if (!c.profile) continue;  // no distance or speed: nothing the model could run
@@ -106,13 +107,18 @@ std::vector<PredictionTrip> PredictionScheduler::trips() const {
   for (const PredictionTrip& t : observed_)
     if (std::none_of(out.begin(), out.end(), [&](const PredictionTrip& o) { return same_profile(o, t); }))
       out.push_back(t);
-  if (out.empty()) {
+  // The standard trip when no trip has been seen, and also while the speed stream is missing:
+  // the trips seen then have the groove spectrum's speed, a few per cent uncertain, and near a
+  // resonance a few per cent of excitation frequency change the amplitude several-fold. The
+  // worse of the two decides: a missing helper stream never hides a hazard (docs/service.md).
+  if (out.empty() || speed_from_fallback_) {
     PredictionTrip t;
     t.trip = config_.hoist.standard_trip;
     t.load = live_load_.value_or(config_.hoist.standard_load);
     t.payload_kg = model::payload_kg(config_.hoist.parameters, *t.load);
     t.name = "standard";
-    out.push_back(std::move(t));
+    if (std::none_of(out.begin(), out.end(), [&](const PredictionTrip& o) { return same_profile(o, t); }))
+      out.push_back(std::move(t));
   }
   return out;
 }

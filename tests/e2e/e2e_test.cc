@@ -276,19 +276,27 @@ TEST_P(BundledScenarioThroughBroker, RaisesTheSameAlarmsAsDirectReplayAndAsItsRe
   EXPECT_EQ(daemon_log.find("refused"), std::string::npos) << daemon_log;
   EXPECT_EQ(daemon_log.find("dropped"), std::string::npos) << daemon_log;
 
-  // Every event the daemon issued reached the subscriber: ids 1..max, none missing.
+  // Every event the daemon issued reached the subscriber: ids 1..max, none missing. Each
+  // retained state carries the id of the transition that made it, so the largest of those is
+  // the last id issued (0: a scenario without a single transition, as a repaired hoist is).
   std::map<std::uint64_t, json> events;
+  std::uint64_t last_issued = 0;
   const bool all_events = eventually([&] {
     events.clear();
+    last_issued = 0;
     for (const auto& m : scada.messages()) {
-      if (m.topic != kPrefix + "/event/alarm") continue;
       const json e = parse(m.payload);
-      if (e.is_object() && e.contains("id") && e["id"].is_number_unsigned()) events[e["id"].get<std::uint64_t>()] = e;
+      if (!e.is_object()) continue;
+      if (m.topic.rfind(kPrefix + "/alarm/", 0) == 0 && e.contains("event_id") && e["event_id"].is_number_unsigned())
+        last_issued = std::max(last_issued, e["event_id"].get<std::uint64_t>());
+      if (m.topic != kPrefix + "/event/alarm") continue;
+      if (e.contains("id") && e["id"].is_number_unsigned()) events[e["id"].get<std::uint64_t>()] = e;
     }
-    return !events.empty() && events.begin()->first == 1 && events.rbegin()->first == events.size();
+    if (events.empty()) return last_issued == 0;
+    return events.begin()->first == 1 && events.rbegin()->first == events.size() && events.size() == last_issued;
   }, 5s);
   EXPECT_TRUE(all_events) << events.size() << " events, ids " << (events.empty() ? 0 : events.begin()->first)
-                          << ".." << (events.empty() ? 0 : events.rbegin()->first);
+                          << ".." << (events.empty() ? 0 : events.rbegin()->first) << "; last issued " << last_issued;
 
   // The raised set through the broker. After the log ends the daemon's clock runs on with the
   // wall clock and every stream turns stale: what it raised after the newest sample

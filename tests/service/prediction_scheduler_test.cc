@@ -38,6 +38,7 @@ class RecordingPredictor final : public Predictor {
 
 Estimates valid_estimates(const config::MonitorConfig& c, double b_min, double b_max) {
   Estimates e;
+  e.state_source = StateSource::kSpeed;  // the winder's speed stream is current
   const size_t n = size_t(c.hoist.rope_count());
   e.tension.valid = true;
   e.tension.imbalance_min.assign(n, b_min);
@@ -224,6 +225,25 @@ TEST(PredictionScheduler, AsksForTheAdvisoryAtItsIntervalWithTheAlarmsWarnings) 
   s.take();
   ASSERT_TRUE(s.schedule(e, kT0 + std::max(c.prediction.advisory_interval_s, 2 * c.prediction.interval_s)));
   EXPECT_TRUE(predictor.submitted.back().advisory);
+}
+
+// Without a current speed stream the trips seen carry the groove spectrum's speed, a few per
+// cent uncertain: the standard trip is predicted beside them, so the worse of the two decides.
+TEST(PredictionScheduler, WithoutTheSpeedStreamTheStandardTripIsPredictedToo) {
+  const config::MonitorConfig c = testing::paper_monitor_config();
+  RecordingPredictor predictor;
+  PredictionScheduler s(c, predictor);
+  const double slow = 0.6 * c.hoist.standard_trip.cruise_speed_m_per_s;
+  Estimates e = valid_estimates(c, 0.95, 1.02);
+  e.state_source = StateSource::kFallback;
+  e.completed_trips = {seen_trip(kT0 - 100, slow, 0.7, c.hoist.standard_trip.distance_m,
+                                 model::TripDirection::kDescending)};
+  ASSERT_TRUE(s.schedule(e, kT0));
+  const PredictionRequest& r = predictor.submitted.back();
+  ASSERT_EQ(r.trips.size(), 2u);
+  EXPECT_EQ(r.trips[0].source, TripProfileSource::kObserved);
+  EXPECT_EQ(r.trips[1].source, TripProfileSource::kStandard);
+  EXPECT_DOUBLE_EQ(r.trips[1].trip.cruise_speed_m_per_s, c.hoist.standard_trip.cruise_speed_m_per_s);
 }
 
 }  // namespace

@@ -71,7 +71,7 @@ TEST(ScenarioReader, EveryBundledScenarioIsAcceptedAndGenerates) {
     else EXPECT_LE(r.plan.trips.size(), 3u);
     EXPECT_FALSE(r.records.empty());
   }
-  EXPECT_EQ(count, 7);  // five on the paper's hoist, its slow drift, one on the six-rope example hoist
+  EXPECT_EQ(count, 8);  // six on the paper's hoist (one at reduced speed), its slow drift, one on the six-rope example hoist
 }
 
 TEST(ScenarioReader, TripsThatLeaveTheShaftAreRefusedByThePlan) {

@@ -54,9 +54,10 @@ class PredictionScheduler {
   std::optional<double> last_submit_s_;
   std::optional<double> last_advisory_s_;
   std::optional<model::Load> live_load_;    // the load estimator's, at the last refresh
-  std::deque<PredictionTrip> observed_;
+  std::deque<PredictionTrip> observed_;    // the last trip_profiles trips seen, newest first
   std::optional<PredictionTrip> current_;  // the trip in progress, at its top speed so far
-  bool waiting_for_cruise_ = false;        // a trip in progress has not reached its top yet    // the last trip_profiles trips seen, newest first
+  bool waiting_for_cruise_ = false;        // a trip in progress has not reached its top yet
+  bool speed_from_fallback_ = false;       // no current speed stream at the last refresh
   std::uint64_t next_sequence_ = 1;
 };
 
