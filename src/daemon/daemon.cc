@@ -11,6 +11,7 @@
 
 #include "catenary/daemon/broker_options.h"
 #include "catenary/daemon/history_options.h"
+#include "catenary/daemon/wall_clock.h"
 #include "catenary/history/history_output.h"
 #include "catenary/daemon/journal_log.h"
 #include "catenary/daemon/signals.h"
@@ -36,13 +37,6 @@ constexpr std::size_t kMaxMessagesPerIteration = 1000;
 // prediction of the paper's hoist takes seconds; this is generous.
 constexpr double kPredictorStuckS = 900;
 
-double wall_s() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
-
-double epoch_s(std::chrono::system_clock::time_point t) {
-  return std::chrono::duration<double>(t.time_since_epoch()).count();
-}
 
 void notify(const std::string& text) { sd_notify(0, text.c_str()); }
 

@@ -14,15 +14,13 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include "catenary/daemon/wall_clock.h"
+
 namespace catenary::daemon {
 
 namespace {
 
 namespace fs = std::filesystem;
-
-double wall_s() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
 
 // Writes `bytes` to `path` durably: a temporary file beside it, fsync, rename.
 bool write_durably(const std::string& path, const std::string& bytes, std::string* error) {

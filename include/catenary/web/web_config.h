@@ -47,7 +47,7 @@ struct WebServiceConfig {
 // Reads the `web` section (`section` null: absent, defaults) with relative paths taken from
 // base_dir. Problems are added by key path (/web/port: ...); nullopt when there were any.
 std::optional<WebOptions> read_web_options(const nlohmann::json* section, const std::string& base_dir,
-                                           const config::HoistDescription& hoist, json::Problems& problems);
+                                           const config::HoistDescription& hoist, catenary::json::Problems& problems);
 
 // The whole file: catenaryd's reader for the shared part, read_web_options for `web`. On
 // failure `error` lists every problem, one per line, with the file and key path.
