@@ -62,7 +62,9 @@ class WebHttp : public ::testing::Test {
     CATENARY_REQUIRE_TOOL(MosquittoBroker::available(), "mosquitto");
     ASSERT_TRUE(broker_.start(&error_)) << error_;
     web_port_ = pick_free_port();
-    json web = {{"port", web_port_}, {"login_failure_delay_s", kLoginDelayS}, {"command_timeout_s", 1.5}};
+    // 4 s for catenaryd's reply: the test's own replier polls every 20 ms through a real broker,
+    // and with the suite running two at a time on two cores a round trip has taken over 1.5 s.
+    json web = {{"port", web_port_}, {"login_failure_delay_s", kLoginDelayS}, {"command_timeout_s", 4.0}};
     if (with_users) web["users_file"] = write_users(dir_.file("users"), {{"anna", "s3cret pass"}, {"bo", "other"}});
     const std::string tag = std::to_string(getpid());
     write_text(dir_.file("catenaryd.json"), web_test_config(broker_.port(), dir_.file("state"), tag, web).dump(2));
