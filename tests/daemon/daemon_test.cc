@@ -406,10 +406,16 @@ TEST_F(DaemonTest, EventsRaisedWhileTheBrokerIsDownArriveAfterItReturnsEvenAcros
   {
     TestObserver states(broker.port(), "states-" + prefix_.substr(5));
     ASSERT_TRUE(states.subscribe(prefix_ + "/alarm/#", 1));
-    ASSERT_TRUE(eventually([&] { return states.received().size() >= 42; }, kWait));  // the paper's hoist: 42 alarms
-    for (const auto& m : states.received()) max_id = std::max(max_id, parse(m.payload).value("event_id", std::uint64_t{0}));
+    // The paper's hoist: 42 alarms. A state restored from before the kill, or not yet
+    // evaluated by the second run (its start-up grace), carries no transition yet: wait until
+    // the second run's own sensor alarms (one transition per required channel at least) show.
+    ASSERT_TRUE(eventually([&] {
+      max_id = 0;
+      const auto all = states.received();
+      for (const auto& m : all) max_id = std::max(max_id, parse(m.payload).value("event_id", std::uint64_t{0}));
+      return all.size() >= 42 && max_id >= 10;
+    }, kWait)) << states.received().size() << " states, largest event id " << max_id;
   }
-  ASSERT_GE(max_id, 10u);  // one transition per required sensor channel at least
   std::set<std::uint64_t> ids;
   const auto got_all = eventually([&] {
     while (auto m = sub.pop_message(0ms)) {
