@@ -5,6 +5,7 @@ pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 add_library(catenary_estimate
   amplitude_spectrum.cc
   end_stop_detector.cc
+  pressure_bins.cc
   fallback_state.cc
   groove_rotation.cc
   harmonic_estimator.cc

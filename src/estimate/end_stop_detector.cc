@@ -12,6 +12,7 @@ OptionProblems EndStopOptions::problems() const {
   check_range(out, "max_elasticity_deviation", max_elasticity_deviation, 0, 1e308, true);
   if (min_samples < 4) out.push_back({"min_samples", "expected an integer >= 4"});
   check_range(out, "max_snapshot_hz", max_snapshot_hz, 0, 1e308, true);
+  check_range(out, "change_lag_s", change_lag_s, 0, window_s / 4, true);
   if (max_snapshots != 0 && max_snapshots < min_samples)
     out.push_back({"max_snapshots", "expected 0 (derived) or at least min_samples"});
   return out;
@@ -38,25 +39,34 @@ std::optional<std::string> EndStopDetector::push(double t, std::span<const doubl
 
 namespace {
 
-// Residuals of v after least squares on [1, t].
-std::vector<double> detrend(const std::vector<double>& t, const std::vector<double>& v) {
-  const double n = double(t.size());
-  double st = 0, sv = 0;
-  for (std::size_t i = 0; i < t.size(); ++i) st += t[i], sv += v[i];
-  const double mt = st / n, mv = sv / n;
-  double stt = 0, stv = 0;
-  for (std::size_t i = 0; i < t.size(); ++i)
-    stt += (t[i] - mt) * (t[i] - mt), stv += (t[i] - mt) * (v[i] - mv);
-  const double slope = stt > 0 ? stv / stt : 0.0;
-  std::vector<double> r(t.size());
-  for (std::size_t i = 0; i < t.size(); ++i) r[i] = v[i] - mv - slope * (t[i] - mt);
-  return r;
-}
-
 double mean_of(const std::vector<double>& v) {
   double s = 0;
   for (double x : v) s += x;
   return s / double(v.size());
+}
+
+// Pairs (i, j): snapshot i and the newest snapshot j at least lag_s before it, when that one
+// is at most 3 lag_s before it (a longer gap is skipped, not bridged).
+std::vector<std::pair<std::size_t, std::size_t>> lag_pairs(const std::vector<double>& t, double lag_s) {
+  std::vector<std::pair<std::size_t, std::size_t>> out;
+  std::size_t j = 0;
+  for (std::size_t i = 1; i < t.size(); ++i) {
+    while (j + 1 < i && t[j + 1] <= t[i] - lag_s) ++j;
+    const double d = t[i] - t[j];
+    if (d >= lag_s && d <= 3 * lag_s) out.emplace_back(i, j);
+  }
+  return out;
+}
+
+// The changes v_i - v_j over the pairs, centred (their mean removed: a linear drift of the
+// level is a constant change and must not count as following).
+std::vector<double> centred_changes(const std::vector<double>& v,
+                                    const std::vector<std::pair<std::size_t, std::size_t>>& pairs) {
+  std::vector<double> d(pairs.size());
+  for (std::size_t m = 0; m < pairs.size(); ++m) d[m] = v[pairs[m].first] - v[pairs[m].second];
+  const double mean = d.empty() ? 0.0 : mean_of(d);
+  for (double& x : d) x -= mean;
+  return d;
 }
 
 }  // namespace
@@ -91,9 +101,14 @@ EqualisationEstimate EndStopDetector::evaluate() const {
       c.share_max = i == 0 ? b : std::max(c.share_max, b);
     }
   }
+  const auto pairs = lag_pairs(t, options_.change_lag_s);
+  if (pairs.size() + 1 < options_.min_samples) {
+    r.reason = "too few pressure snapshots change_lag_s apart in the window";
+    return r;
+  }
   std::vector<bool> excluded(count_, false);
-  std::vector<std::vector<double>> detrended(count_);
-  for (std::size_t k = 0; k < count_; ++k) detrended[k] = detrend(t, p[k]);
+  std::vector<std::vector<double>> changes(count_);
+  for (std::size_t k = 0; k < count_; ++k) changes[k] = centred_changes(p[k], pairs);
   // Evaluate everyone against the non-excluded others; exclude the worst flagged one and
   // repeat while at least two references remain.
   for (;;) {
@@ -113,12 +128,12 @@ EqualisationEstimate EndStopDetector::evaluate() const {
         continue;
       }
       for (double& v : ref) v /= double(refs);
-      const std::vector<double> x = detrend(t, ref);
-      const std::vector<double>& y = detrended[k];
+      const std::vector<double> x = centred_changes(ref, pairs);
+      const std::vector<double>& y = changes[k];
       double sxx = 0, sxy = 0, syy = 0;
-      for (std::size_t i = 0; i < n; ++i) sxx += x[i] * x[i], sxy += x[i] * y[i], syy += y[i] * y[i];
+      for (std::size_t m = 0; m < x.size(); ++m) sxx += x[m] * x[m], sxy += x[m] * y[m], syy += y[m] * y[m];
       const double mean_ref = mean_of(ref), mean_p = mean_of(p[k]);
-      c.common_movement = std::sqrt(sxx / double(n)) / mean_ref;
+      c.common_movement = std::sqrt(sxx / double(x.size())) / mean_ref;
       c.decidable = c.common_movement >= options_.min_common_movement;
       c.elasticity = sxx > 0 ? sxy / sxx * mean_ref / mean_p : 0.0;
       c.correlation = sxx > 0 && syy > 0 ? sxy / std::sqrt(sxx * syy) : 0.0;

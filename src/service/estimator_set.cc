@@ -63,6 +63,7 @@ EstimatorSet::EstimatorSet(const config::MonitorConfig& config)
       drum_harmonics_(config.estimation.harmonics),
       tension_(config.estimation.tension),
       end_stop_(static_cast<size_t>(config.hoist.rope_count()), config.estimation.end_stop),
+      pressure_bins_(static_cast<size_t>(config.hoist.rope_count())),
       fallback_(fallback_options(config)) {
   const size_t n = static_cast<size_t>(config.hoist.rope_count());
   for (size_t k = 0; k < n; ++k) sheave_harmonics_.emplace_back(config.estimation.harmonics);
@@ -120,6 +121,8 @@ void EstimatorSet::push_run(ingest::ChannelId channel, double t0, double dt, con
     case ChannelKind::kDrumDeflection: count(channel, drum_harmonics_.push(t0, dt, run)); break;
     case ChannelKind::kEqualizerPressure:
       count(channel, tension_.push_pressure(static_cast<size_t>(k - 1), t0, dt, run));
+      for (const auto& snapshot : pressure_bins_.push(static_cast<size_t>(k - 1), t0, dt, run))
+        end_stop_.push(snapshot.t_s, snapshot.pressure_mpa);  // a refused one: out of order
       push_mean_tension(t0 + dt * double(run.size() - 1));
       break;
     case ChannelKind::kWinderPayload: estimates_.payload_kg = run.back(); break;
@@ -222,8 +225,6 @@ const Estimates& EstimatorSet::refresh(double now_s, const ingest::Ingestor& ing
     e.tension.valid = false;
     e.tension.reason = "a pressure sensor is faulty (see estimate/health)";
     end_stop_ = estimate::EndStopDetector(static_cast<size_t>(n), config_.estimation.end_stop);
-  } else if (e.tension.valid) {
-    if (auto p = tension_.latest_pressures_mpa()) end_stop_.push(e.tension.t_s, *p);
   }
   e.equalisation = end_stop_.evaluate();
   if (e.payload_kg) {

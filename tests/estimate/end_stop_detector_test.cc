@@ -2,6 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cmath>
+#include <random>
+
+#include "catenary/estimate/pressure_bins.h"
 #include "trip_pressures.h"
 
 namespace catenary::estimate {
@@ -78,6 +83,108 @@ TEST(EndStopDetector, CruiseAloneIsNotDecidable) {
   for (const auto& c : r.cylinders) EXPECT_FALSE(c.stopped_equalising);
 }
 
+// The driver at reduced speed (6 m/s instead of 9.47: a cruise of 100 s, so a 60 s window
+// holds one ramp edge or two) while every share wanders as in the paper's fault case: b_k +
+// three sinusoids of 0.07 / 3 each, periods 20-120 s. On levels the wander weighs as much as
+// the edges and healthy elasticities ran from -1 to 10; on 1 s changes a wander moves a share
+// by at most 3 x 0.023 x 2 pi / 20 s x 1 s = 0.022 against the edge's 0.076 (a/g): on a
+// window with a single edge the slope is off by at most 0.022 / 0.076 = 0.29, so a healthy
+// elasticity stays within 1 +- 0.35 (with the noise), never under the 0.5 that flags, while
+// the stuck one stays under 0.2. Snapshots at 2 Hz, as PressureBins gives.
+TEST(EndStopDetector, AtReducedSpeedAWanderingShareIsNotAnEndStop) {
+  model::TripProfile trip = testing::paper_trip_profile();
+  trip.cruise_speed_m_per_s = 6.0;
+  const auto profile = model::SpeedProfile::trapezoidal(trip);
+  for (unsigned seed = 1; seed <= 10; ++seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> period(20, 120), phase(0, 2 * 3.14159265358979);
+    std::normal_distribution<double> noise(0.0, kNoiseMpa / 5);  // a 0.5 s mean of 25 samples
+    std::vector<std::vector<std::array<double, 3>>> wander(4);   // amplitude, omega, phase
+    for (auto& w : wander)
+      for (int j = 0; j < 3; ++j) w.push_back({0.07 / 3, 2 * 3.14159265358979 / period(rng), phase(rng)});
+    EndStopDetector d(4);
+    int decided = 0;
+    for (double t = 0; t < 135; t += 0.5) {
+      const double pa = testing::paper_mean_tension_n(profile, t, 0) / testing::kPaperAreaM2 / 1e6;
+      std::vector<double> b(kImbalance), p(4);
+      double sum = 0;
+      for (std::size_t k = 0; k < 4; ++k) {
+        for (const auto& [a, w, ph] : wander[k]) b[k] += a * std::sin(w * t + ph);
+        sum += b[k];
+      }
+      for (std::size_t k = 0; k < 4; ++k) p[k] = (k == 0 ? 8.3 : b[k] * 4 / sum * pa) + noise(rng);
+      ASSERT_FALSE(d.push(t, p));
+      const auto r = d.evaluate();
+      if (!r.valid) continue;
+      ++decided;
+      for (std::size_t k = 1; k < 4; ++k) {
+        if (!r.cylinders[k].decidable) continue;
+        EXPECT_FALSE(r.cylinders[k].stopped_equalising) << "cylinder " << k + 1 << " t " << t << " seed " << seed;
+        EXPECT_NEAR(r.cylinders[k].elasticity, 1.0, 0.35) << "cylinder " << k + 1 << " t " << t;
+      }
+      if (r.cylinders[0].decidable) {
+        EXPECT_LT(std::abs(r.cylinders[0].elasticity), 0.2) << "t " << t;
+      }
+    }
+    EXPECT_GT(decided, 40) << "seed " << seed;  // every window with a ramp edge
+  }
+}
+
+// Two cylinders read the same pressure, a step at 10.3 s, sampled at 50 Hz on the same
+// instants (odd hundredths: none on a bin boundary or the step) but in 0.2 s blocks whose
+// phases differ by 0.1 s and delivered in a different order: the latest values differ by a
+// block across the step, the binned snapshots do not.
+TEST(PressureBins, CylindersDeliveredOutOfStepGiveTheSameSnapshots) {
+  PressureBins bins(2);
+  auto block = [](double t0) {
+    std::vector<double> v;
+    for (int i = 0; i < 10; ++i) v.push_back(t0 + 0.02 * i < 10.3 ? 6.0 : 6.5);
+    return v;
+  };
+  std::vector<PressureSnapshot> out;
+  for (int j = 0; j < 100; ++j) {
+    const double t_a = 0.2 * j + 0.01, t_b = 0.2 * j + 0.11;
+    for (auto& s : bins.push(1, t_b, 0.02, block(t_b))) out.push_back(s);
+    for (auto& s : bins.push(0, t_a, 0.02, block(t_a))) out.push_back(s);
+  }
+  ASSERT_GT(out.size(), 35u);
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    EXPECT_NEAR(out[i].t_s, 0.25 + 0.5 * double(i), 1e-9);
+    // The means of the same samples (summed in blocks split differently): to rounding.
+    EXPECT_NEAR(out[i].pressure_mpa[0], out[i].pressure_mpa[1], 1e-12) << "bin at " << out[i].t_s;
+  }
+  // The bin [10, 10.5) holds 10.01 ... 10.29 at 6.0 and 10.31 ... 10.49 at 6.5.
+  for (const auto& s : out)
+    if (std::abs(s.t_s - 10.25) < 1e-9) {
+      EXPECT_NEAR(s.pressure_mpa[0], (15 * 6.0 + 10 * 6.5) / 25, 1e-12);
+    }
+}
+
+// A gap in one cylinder drops the bins it missed, nothing else; bad values are left out.
+TEST(PressureBins, AGapDropsOnlyTheBinsItMissed) {
+  PressureBins bins(2);
+  std::vector<PressureSnapshot> out;
+  for (int j = 0; j < 20; ++j) {
+    const double t = 0.5 * j;
+    std::vector<double> v(25, 6.0);
+    if (j == 3) v[4] = std::nan("");
+    for (auto& s : bins.push(0, t, 0.02, v)) out.push_back(s);
+    if (j < 5 || j > 8)
+      for (auto& s : bins.push(1, t, 0.02, std::vector<double>(25, 5.0))) out.push_back(s);
+  }
+  std::vector<double> times;
+  for (const auto& s : out) {
+    times.push_back(s.t_s);
+    EXPECT_EQ(s.pressure_mpa[0], 6.0);
+    EXPECT_EQ(s.pressure_mpa[1], 5.0);
+  }
+  // Bins 0-4 and 9-18 (bin 19 is still open): 5 + 10 snapshots, none of 5-8.
+  EXPECT_EQ(times.size(), 15u);
+  for (double t : times) EXPECT_FALSE(t > 2.5 && t < 4.5) << t;
+  EXPECT_TRUE(PressureBinOptions{}.problems().empty());
+  EXPECT_FALSE(PressureBinOptions{.bin_s = 0}.problems().empty());
+}
+
 TEST(EndStopDetector, BadSnapshotsAreRefusedWithAReason) {
   EndStopDetector d(4);
   const std::vector<double> ok{6.4, 6.4, 6.4, 6.4}, nan{6.4, NAN, 6.4, 6.4}, three{6.4, 6.4, 6.4};
@@ -88,6 +195,7 @@ TEST(EndStopDetector, BadSnapshotsAreRefusedWithAReason) {
   EXPECT_FALSE(d.evaluate().valid);
   EXPECT_TRUE(EndStopOptions{}.problems().empty());
   EXPECT_FALSE(EndStopOptions{.window_s = -1}.problems().empty());
+  EXPECT_FALSE(EndStopOptions{.change_lag_s = 30}.problems().empty());  // > window_s / 4
 }
 
 }  // namespace

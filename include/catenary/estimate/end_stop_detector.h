@@ -4,6 +4,12 @@
 // elasticity d ln p_k / d ln p_common of 1 whatever its fixed imbalance b. A piston on its
 // stop carries the change mechanically: its pressure stays put or drifts on its own, the
 // elasticity falls far from 1 while its share b_k drifts.
+// The regression is on changes over change_lag_s (0.5 s), not on levels: the common movement
+// is fast (a ramp's start or end steps P_A by m a, +-7.6 % on the paper's hoist, at once),
+// while an equalising share wanders slowly (b_k fluctuates by several per cent over 20-120 s).
+// On levels, over a window with few ramp edges (a slow trip's long cruise), that wander weighs
+// as much as the ramps and throws the elasticity of a healthy cylinder anywhere between -1
+// and 10; over 0.5 s it moves a share by at most 1.1 %, and the ramp edges dominate the sums.
 #pragma once
 
 #include <cstddef>
@@ -19,8 +25,11 @@ namespace catenary::estimate {
 
 struct EndStopOptions {
   double window_s = 60;                     // regression window, about a trip's ramps
-  double min_common_movement = 0.01;        // detrended std / mean of the reference, below:
-                                            // "not decidable" (cruise only, rest)
+  double change_lag_s = 0.5;                // the changes regressed: p(t) - p(t - lag), the
+                                            // earlier snapshot at most 3 lag before
+  double min_common_movement = 0.004;       // rms of the reference's centred changes / its
+                                            // mean, below: "not decidable" (cruise, rest); one
+                                            // ramp edge in 60 s at 2 Hz gives about 0.006
   double max_elasticity_deviation = 0.5;    // elasticity below 1 - this: flagged
   std::size_t min_samples = 50;
   double max_snapshot_hz = 100;             // a snapshot sooner than half of 1 / this after the
@@ -34,9 +43,10 @@ struct EndStopOptions {
 struct CylinderEqualisation {
   bool decidable = false;
   bool stopped_equalising = false;   // the alarm condition `equalizer/cylinder-<k>`
-  double elasticity = 0;             // slope of p_k on the reference, times mean ref / mean p_k
-  double correlation = 0;            // of the detrended p_k and reference
-  double common_movement = 0;        // detrended std / mean of its reference
+  double elasticity = 0;             // slope of p_k's changes on the reference's, times
+                                     // mean ref / mean p_k
+  double correlation = 0;            // of the centred changes of p_k and the reference
+  double common_movement = 0;        // rms of the reference's centred changes / its mean
   double share_min = 0, share_max = 0;  // b_k = p_k / mean p over the window (equal areas)
 };
 
@@ -47,10 +57,10 @@ struct EqualisationEstimate {
   std::size_t sample_count = 0;
 };
 
-// Takes time-aligned pressure snapshots (e.g. TensionEstimator::latest_pressures_mpa() at a
-// fixed rate) and regresses each cylinder's pressure on the mean of the others over the
-// window, both detrended linearly in time so that a slow drift of the common level does not
-// count as following. A flagged cylinder is removed from the others' reference and the rest
+// Takes time-aligned pressure snapshots (PressureBins': each cylinder's mean over the same
+// 0.5 s) and regresses each cylinder's pressure changes over change_lag_s on those of
+// the mean of the others over the window, both centred so that a steady drift of a level does
+// not count as following. A flagged cylinder is removed from the others' reference and the rest
 // re-evaluated, so one stuck piston does not make its neighbours look wrong.
 class EndStopDetector {
  public:

@@ -14,6 +14,7 @@
 #include "catenary/config/monitor_config.h"
 #include "catenary/estimate/amplitude_spectrum.h"
 #include "catenary/estimate/end_stop_detector.h"
+#include "catenary/estimate/pressure_bins.h"
 #include "catenary/estimate/fallback_state.h"
 #include "catenary/estimate/harmonic_estimator.h"
 #include "catenary/estimate/load_state.h"
@@ -99,6 +100,7 @@ class EstimatorSet {
   estimate::HarmonicEstimator drum_harmonics_;
   estimate::TensionEstimator tension_;
   estimate::EndStopDetector end_stop_;
+  estimate::PressureBins pressure_bins_;  // the end-stop detector's time-aligned snapshots
   estimate::TripDetector trips_;
   estimate::FallbackStateEstimator fallback_;
   estimate::SpectrumAnalyzer spectrum_;
