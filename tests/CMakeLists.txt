@@ -1,3 +1,6 @@
+# One file per unit (see CATENARY_UNITY_BUILD in the top-level CMakeLists.txt).
+set(CMAKE_UNITY_BUILD OFF)
+
 find_package(GTest REQUIRED)
 include(GoogleTest)
 

@@ -60,10 +60,10 @@ class TripInstants {
         // Constant reciprocals, not divisions: the compiler may not turn x / 6 into a product.
         constexpr double k1_6 = 1.0 / 6, k1_20 = 1.0 / 20, k1_12 = 1.0 / 12, k1_30 = 1.0 / 30;
         const double d2 = d * d;
-        const double sd = d * (1 - d2 * k1_6 * (1 - d2 * k1_20));
-        const double cd = 1 - 0.5 * d2 * (1 - d2 * k1_12 * (1 - d2 * k1_30));
-        const double sn = sin_t * cd + cos_t * sd;
-        cos_t = cos_t * cd - sin_t * sd;
+        const double sin_d = d * (1 - d2 * k1_6 * (1 - d2 * k1_20));
+        const double cos_d = 1 - 0.5 * d2 * (1 - d2 * k1_12 * (1 - d2 * k1_30));
+        const double sn = sin_t * cos_d + cos_t * sin_d;
+        cos_t = cos_t * cos_d - sin_t * sin_d;
         sin_t = sn;
       }
       theta = to;

@@ -83,12 +83,13 @@ std::string cookie_value(const httplib::Request& req, const std::string& name) {
   return {};
 }
 
+}  // namespace
+
+// Named, not anonymous: WebService::Impl (external linkage) holds a map of them.
 struct StaticFile {
   std::string content;
   std::string type;
 };
-
-}  // namespace
 
 struct WebService::Impl {
   WebServiceConfig config;
