@@ -14,6 +14,7 @@ target_compile_definitions(catenary_broker_options PRIVATE CATENARY_VERSION="${C
 
 add_library(catenary_daemon
   daemon.cc
+  gateway_feed.cc
   history_options.cc
   journal_log.cc
   reload.cc

@@ -129,9 +129,21 @@ bool Daemon::init(const std::string& config_file, std::string* error, int* exit_
     logger_->info("{} alarm events from an earlier run are pending: published on connection",
                   outbox_->pending_count());
 
+  // Channels read from Sparkplug gateways: their births, data and deaths on this connection.
+  // The gateway input is given scale 1, offset 0: the Ingestor applies the channel entry's
+  // scale and offset, as to the channel's topic (the same entry gave both).
+  std::vector<std::string> subscriptions = monitor_->subscriptions();
+  if (!config_->sparkplug.channels.empty()) {
+    sparkplug::GatewayInputOptions g{config_->sparkplug.channels, config_->sparkplug.reorder_timeout_s,
+                                     config_->sparkplug.rebirth_min_interval_s};
+    for (auto& c : g.channels) c.scale = 1, c.offset = 0;
+    gateway_ = std::make_unique<sparkplug::GatewayInput>(std::move(g));
+    for (const auto& s : gateway_->subscriptions()) subscriptions.push_back(s.topic);
+    logger_->info("{} channels read from Sparkplug gateways", config_->sparkplug.channels.size());
+  }
   client_options_ = client_options(config_->broker);
   if (!complete_client_options(client_options_, config_->broker, monitor_->topics().full(wire::kStatusPath),
-                               monitor_->subscriptions(), wall_s(), error, monitor_->topics().command_filter()))
+                               subscriptions, wall_s(), error, monitor_->topics().command_filter()))
     return false;
   json::Problems problems;
   if (!check_client_options(client_options_, problems)) {
@@ -159,6 +171,7 @@ bool Daemon::make_client(std::string* error) {
   o.online_payload = wire::with_origin(online_status_payload(wall_s()), origin_);
   mqtt::Handlers h;
   h.on_connected = [this](bool) { connected_event_ = true; };
+  h.on_disconnected = [this](int) { disconnected_event_ = true; };
   h.on_subscribed = [this](const mqtt::SubscribeResult& r) {
     std::lock_guard lock(suback_mutex_);
     subacks_.push_back(r);
@@ -392,6 +405,7 @@ int Daemon::run() {
   while (!stop_requested_ && !take_stop_signal()) {
     ++counters_.loop_iterations;
     if (reload_requested_.exchange(false) | take_reload_signal()) reload();
+    if (disconnected_event_.exchange(false) && gateway_) apply_gateway(gateway_->on_connection_lost(wall_s()), wall_s());
     if (connected_event_.exchange(false)) republish_after_connect();
     take_subacks(out);
 
@@ -412,7 +426,9 @@ int Daemon::run() {
         monitor_->poll_predictions(received, out);
       }
       // A retained message is never a command an output serves: the Monitor refuses it.
-      if (msg->retain || !output_command(msg->topic, msg->payload, epoch_s(msg->received), out))
+      if (gateway_message(msg->topic, msg->payload, epoch_s(msg->received))) {
+        // a gateway's birth, data or death: taken by the gateway input
+      } else if (msg->retain || !output_command(msg->topic, msg->payload, epoch_s(msg->received), out))
         monitor_->on_message(msg->topic, msg->payload, epoch_s(msg->received), out, msg->retain);
       handle(out, epoch_s(msg->received));
       msg = handled + 1 < kMaxMessagesPerIteration ? client_->pop_message(std::chrono::milliseconds(0)) : std::nullopt;
@@ -423,6 +439,7 @@ int Daemon::run() {
     const bool backlog = event_clock && handled >= kMaxMessagesPerIteration;
     take_output_commands(now, out);
     if (!backlog && timers_.take(tick_timer_, now)) {
+      if (gateway_) apply_gateway(gateway_->tick(now), now);
       monitor_->tick(now, out);
       for (const auto& o : outputs_) o->tick(now, out);
     } else {

@@ -3,7 +3,7 @@
 namespace catenary::ingest {
 
 Ingestor::Ingestor(std::vector<ChannelConversion> channels, BufferOptions options)
-    : channels_(std::move(channels)), buffers_(channels_.size(), ChannelBuffer(options)) {}
+    : channels_(std::move(channels)), buffers_(channels_.size(), ChannelBuffer(options)), gone_(channels_.size()) {}
 
 void Ingestor::count_unrouted() {
   ++unrouted_.messages;
@@ -42,9 +42,22 @@ IngestCounters Ingestor::counters() const {
   return total;
 }
 
+void Ingestor::mark_source_gone(size_t slot, double t_s, std::string reason) {
+  gone_[slot] = SourceGone{t_s, std::move(reason)};
+}
+
 ChannelHealth Ingestor::health(size_t slot, const HealthOptions& options, double t_s) const {
   const ChannelId channel = channels_[slot].channel;
-  return evaluate_health(buffers_[slot], channel, options.of(channel.kind), t_s);
+  ChannelHealth h = evaluate_health(buffers_[slot], channel, options.of(channel.kind), t_s);
+  const auto& gone = gone_[slot];
+  const auto latest = buffers_[slot].latest_time_s();
+  if (gone && t_s >= gone->t_s && !(latest && *latest > gone->t_s) && !h.has(HealthProblemKind::kStale) &&
+      !h.has(HealthProblemKind::kNeverReceived)) {
+    // Stale at once: the age since the death, against a limit of 0 s.
+    h.problems.push_back({HealthProblemKind::kStale, h.name + ": " + gone->reason, t_s - gone->t_s, 0, "s"});
+    h.valid = false;
+  }
+  return h;
 }
 
 std::vector<ChannelHealth> Ingestor::health(const HealthOptions& options, double t_s) const {

@@ -95,6 +95,24 @@ void Monitor::on_message(std::string_view topic, std::string_view payload, doubl
   }
 }
 
+bool Monitor::on_block(ingest::ChannelId channel, const ingest::SampleBlock& block, double wall_s) {
+  const double now_s = clock(wall_s);
+  ++counters_.messages;
+  if (!start_s_) start_s_ = now_s;
+  const wire::Route* route = topic_map_.find(channel);
+  if (!route) return false;  // every channel of the hoist has a route: not reached
+  const ingest::PushOutcome push = ingestor_.push(route->slot, block, now_s);
+  if (!push.accepted) return false;
+  estimators_.feed(route->channel, ingestor_.buffer(route->slot), push.samples, config_.health.of(route->channel.kind));
+  if (config_.event_clock) observe_event_time(*route, wall_s);
+  return true;
+}
+
+void Monitor::on_source_gone(ingest::ChannelId channel, double t_s, std::string reason) {
+  if (const wire::Route* route = topic_map_.find(channel))
+    ingestor_.mark_source_gone(route->slot, clock(t_s), std::move(reason));
+}
+
 // Event-clock mode: the lead only grows, and a block is never more than the buffer's
 // max_future_s ahead of the clock (later ones are refused), so one bad clock cannot run away.
 void Monitor::observe_event_time(const wire::Route& route, double wall_s) {

@@ -1,4 +1,5 @@
 #include "catenary/ingest/health.h"
+#include "catenary/ingest/ingestor.h"
 
 #include <gtest/gtest.h>
 
@@ -157,6 +158,30 @@ TEST(HealthOptions, DefaultsAreValid) {
   HealthOptions h = HealthOptions::defaults();
   h.of(ChannelKind::kWinderSpeed).min_value = 30;
   EXPECT_FALSE(h.valid(&error));
+}
+
+}  // namespace
+}  // namespace catenary::ingest
+
+namespace catenary::ingest {
+namespace {
+
+// A source that says it is gone (a gateway's NDEATH) makes its channel stale at once, not
+// after the 0.5 s the stale rule would wait; a sample newer than the death clears it.
+TEST(Health, ASourceGoneIsStaleAtOnceUntilANewerSample) {
+  Ingestor in({{kSpeed, 1, 0}}, BufferOptions{});
+  for (int k = 0; k <= 50; ++k) ASSERT_TRUE(in.push(0, one(k / 10.0, 1.0), std::nullopt).accepted);
+  EXPECT_TRUE(in.health(0, HealthOptions::defaults(), 5.05).valid);
+  in.mark_source_gone(0, 5.05, "NDEATH of site/gw");
+  EXPECT_TRUE(in.health(0, HealthOptions::defaults(), 5.0).valid);  // before the death
+  const ChannelHealth h = in.health(0, HealthOptions::defaults(), 5.1);
+  EXPECT_FALSE(h.valid);
+  ASSERT_EQ(h.problems.size(), 1u);
+  EXPECT_EQ(h.problems[0].kind, HealthProblemKind::kStale);
+  EXPECT_EQ(h.problems[0].message, "winder-speed: NDEATH of site/gw");
+  // Born again: a sample after the death clears it.
+  ASSERT_TRUE(in.push(0, one(5.2, 1.0), std::nullopt).accepted);
+  EXPECT_TRUE(in.health(0, HealthOptions::defaults(), 5.25).valid);
 }
 
 }  // namespace

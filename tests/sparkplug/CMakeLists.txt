@@ -21,7 +21,7 @@ if(NOT TARGET catenary_test_broker)
   add_subdirectory(../support ${CMAKE_BINARY_DIR}/tests/support)
 endif()
 catenary_test(sparkplug_daemon_tests
-  SOURCES daemon_edge_node_test.cc node_tool.cc
+  SOURCES daemon_edge_node_test.cc daemon_gateway_test.cc node_tool.cc
   LIBS catenary_test_broker nlohmann_json::nlohmann_json)
 target_compile_definitions(sparkplug_daemon_tests PRIVATE
   CATENARYD_BINARY="$<TARGET_FILE:catenaryd>" CATENARY_SPB_TOOL="${CMAKE_CURRENT_SOURCE_DIR}/spb.js")

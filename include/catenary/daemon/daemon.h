@@ -24,6 +24,7 @@
 #include "catenary/service/monitor.h"
 #include "catenary/service/output.h"
 #include "catenary/service/predictor.h"
+#include "catenary/sparkplug/gateway_input.h"
 #include "catenary/wire/message.h"
 #include "catenary/wire/origin.h"
 
@@ -93,6 +94,10 @@ class Daemon {
   void periodic(double now_s);
   std::string status_line() const;       // status.cc
   void log_bad_input(double now_s);      // status.cc
+  // gateway_feed.cc: a message on a Sparkplug topic for the gateway input (false: not one),
+  // and what the gateway input gives back (blocks, stale notices, rebirth requests).
+  bool gateway_message(std::string_view topic, std::string_view payload, double now_s);
+  void apply_gateway(sparkplug::GatewayOutput result, double now_s);
 
   // In dependency order: constructed top down, destroyed bottom up.
   std::unique_ptr<config::DaemonConfig> config_;
@@ -108,6 +113,11 @@ class Daemon {
   // are given each batch.
   std::vector<std::unique_ptr<service::Output>> outputs_;
   SparkplugOutput* sparkplug_ = nullptr;  // in outputs_ when the sparkplug section asks for it
+  // Channels read from Sparkplug gateways (sparkplug section, channels with a "sparkplug"
+  // source), on the main connection; null when there are none.
+  std::unique_ptr<sparkplug::GatewayInput> gateway_;
+  double gateway_logged_s_ = -1e300;      // the last log line of the gateway's problems
+  std::uint64_t gateway_problems_ = 0;    // since that line
 
   // Held across publish() and the recording of its mid, and in on_delivered (which may run
   // on the network thread before publish() returns).
@@ -123,6 +133,7 @@ class Daemon {
   std::atomic<bool> stop_requested_{false};
   std::atomic<bool> reload_requested_{false};
   std::atomic<bool> connected_event_{false};    // set by on_connected, taken by the loop
+  std::atomic<bool> disconnected_event_{false}; // set by on_disconnected, taken by the loop
   void take_subacks(std::vector<wire::OutMessage>& out);
   std::atomic<std::uint64_t> delivery_failures_{0};
   std::atomic<std::uint64_t> outbox_mark_failures_{0};

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <optional>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -43,6 +44,12 @@ class Ingestor {
   // Totals: the sum over all channels plus the messages on unknown topics.
   IngestCounters counters() const;
 
+  // The slot's source said it is gone (a Sparkplug gateway's death certificate): from t_s on
+  // the channel is stale at once, whatever its usual interval, until a sample later than
+  // t_s arrives. `reason` goes into the health problem's message.
+  void mark_source_gone(size_t slot, double t_s, std::string reason);
+
+  // evaluate_health of the slot's buffer, plus the source's death (mark_source_gone).
   ChannelHealth health(size_t slot, const HealthOptions& options, double t_s) const;
   std::vector<ChannelHealth> health(const HealthOptions& options, double t_s) const;
 
@@ -50,6 +57,11 @@ class Ingestor {
   std::vector<ChannelConversion> channels_;
   std::vector<ChannelBuffer> buffers_;
   IngestCounters unrouted_;  // messages on unknown topics
+  struct SourceGone {
+    double t_s = 0;
+    std::string reason;
+  };
+  std::vector<std::optional<SourceGone>> gone_;  // per slot
   SampleBlock scratch_;  // reused for unit conversion
 };
 

@@ -57,6 +57,15 @@ class Monitor {
   void on_message(std::string_view topic, std::string_view payload, double now_s,
                   std::vector<wire::OutMessage>& out, bool retained = false);
 
+  // A block of a channel from an input other than the native topics (a Sparkplug gateway,
+  // docs/sparkplug.md), received at now_s (epoch s), in the channel's raw units (the channel
+  // entry's scale and offset apply, as to its topic): checked and fed as on_message does.
+  // False (and counted as that channel's rejection) when the block was refused.
+  bool on_block(ingest::ChannelId channel, const ingest::SampleBlock& block, double now_s);
+  // The channel's source is gone from event time t_s (a gateway's NDEATH or DDEATH, or the
+  // connection to it lost): the channel is stale at once (Ingestor::mark_source_gone).
+  void on_source_gone(ingest::ChannelId channel, double t_s, std::string reason);
+
   // A condition of the service itself (alarm daemon/<part>, e.g. "commands": the broker
   // refused the command subscription), present or clear at now_s, with why.
   void report_daemon_condition(const std::string& part, bool present, const std::string& detail, double now_s,
