@@ -15,7 +15,8 @@ add_library(catenary_history
   sqlite.cc
   store.cc
   svg_plot.cc
-  trip_recorder.cc)
+  trip_recorder.cc
+  trips_document.cc)
 add_library(catenary::history ALIAS catenary_history)
 target_include_directories(catenary_history PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
 target_link_libraries(catenary_history

@@ -1,6 +1,8 @@
 #include "catenary/history/history.h"
 
 #include "catenary/history/baseline.h"
+#include "catenary/history/trips_document.h"
+#include "catenary/wire/topics.h"
 
 namespace catenary::history {
 
@@ -97,6 +99,8 @@ void History::after_trip(std::int64_t id, double end_t_s, std::vector<wire::OutM
   const ForecastInputs in = forecast_inputs(s.recent_trips(options_.forecast.window_trips), options_.hoist);
   forecast_ = history::forecast(in.ropes, in.model, options_.forecast);
   out.push_back({wire::Kind::kEstimate, "estimate/forecast", forecast_payload(*forecast_, id), std::nullopt});
+  // The History view's document, for readers without access to this file (docs/history.md).
+  out.push_back({wire::Kind::kHistory, std::string(wire::kHistoryTripsPath), trips_document(s).dump(), std::nullopt});
 }
 
 wire::OutMessage History::baseline_command(std::string_view payload, double now_s) {

@@ -1,5 +1,7 @@
 #include "catenary/web/live_store.h"
 
+#include "catenary/wire/topics.h"
+
 #include <cmath>
 
 namespace catenary::web {
@@ -21,7 +23,7 @@ bool starts_with(std::string_view s, std::string_view p) { return s.substr(0, p.
 // The subtrees the page uses; sensor streams and commands (also below the prefix) are not.
 bool used_suffix(std::string_view s) {
   return s == "status" || starts_with(s, "alarm/") || starts_with(s, "estimate/") ||
-         starts_with(s, "prediction/") || s == "event/alarm" || s == "event/command";
+         starts_with(s, "prediction/") || s == "event/alarm" || s == "event/command" || s == wire::kHistoryTripsPath;
 }
 
 }  // namespace
@@ -39,6 +41,13 @@ void LiveStore::on_message(std::string_view topic, std::string_view payload, dou
   const std::string suffix(topic.substr(prefix_.size() + 1));
   if (!used_suffix(suffix)) {
     ++counters_.ignored;
+    return;
+  }
+  if (suffix == wire::kHistoryTripsPath) {
+    json doc = json::parse(payload, nullptr, false);
+    if (payload.empty()) trips_document_.reset();
+    else if (doc.is_object()) trips_document_ = std::move(doc);
+    else ++counters_.bad_json;
     return;
   }
   if (payload.empty()) {  // a retained message cleared
@@ -161,6 +170,11 @@ std::optional<json> LiveStore::wait_command_reply(const std::string& command, co
     return false;
   });
   return found;
+}
+
+std::optional<json> LiveStore::trips_document() const {
+  std::lock_guard lock(mu_);
+  return trips_document_;
 }
 
 json LiveStore::history() const {

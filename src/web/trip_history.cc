@@ -1,59 +1,13 @@
 #include "catenary/web/trip_history.h"
 
-#include <algorithm>
-#include <cmath>
-
-#include "catenary/history/baseline.h"
-#include "catenary/history/forecast_json.h"
-#include "catenary/history/history.h"
 #include "catenary/history/store.h"
+#include "catenary/history/trips_document.h"
 
 namespace catenary::web {
 
 namespace {
 
 using nlohmann::json;
-
-json num(const std::optional<double>& v) { return v && std::isfinite(*v) ? json(*v) : json(nullptr); }
-
-// One trip as the view plots it: per rope b (and its band), f1, margin, amplitudes and the
-// difference with the baseline fingerprint; per groove a_2 and the deflection against its
-// limit.
-json trip_json(const history::TripRecord& t, const history::Fingerprint& base) {
-  const history::Comparison cmp = history::compare(t, base);
-  json ropes = json::array();
-  for (const history::RopeRecord& r : t.ropes) {
-    json d_b = nullptr;
-    for (const history::RopeDifference& d : cmp.ropes)
-      if (d.rope == r.rope) d_b = num(d.b);
-    ropes.push_back({{"rope", r.rope}, {"b_mean", num(r.b_mean)}, {"b_min", num(r.b_min)}, {"b_max", num(r.b_max)},
-                     {"tension_mean_n", num(r.tension_mean_n)}, {"f1_hz", num(r.f1_hz)},
-                     {"resonance_margin_pct", num(r.resonance_margin_pct)}, {"predicted_max_mm", num(r.predicted_max_mm)},
-                     {"measured_max_mm", num(r.measured_max_mm)}, {"d_b", base.empty() ? json(nullptr) : d_b}});
-  }
-  json grooves = json::array();
-  for (const history::WheelRecord& w : t.wheels) {
-    std::optional<double> a2;
-    for (const history::HarmonicRecord& h : t.harmonics)
-      if (h.wheel == w.wheel && h.order == 2) a2 = h.amplitude_mm;
-    grooves.push_back({{"wheel", w.wheel}, {"a2_mm", num(a2)}, {"deflection_mm", num(w.deflection_mm)},
-                       {"limit_mm", num(w.limit_mm)}});
-  }
-  json alarms = json::array();
-  for (const history::AlarmEventRecord& a : t.alarms)
-    if (a.to == "unack_active" && a.cause == "condition") alarms.push_back(a.type + "/" + a.subject);
-  return {{"id", t.id},
-          {"start_t", t.trip.start_t_s},
-          {"end_t", t.trip.end_t_s},
-          {"direction", t.trip.direction ? json(*t.trip.direction) : json(nullptr)},
-          {"load", t.trip.load ? json(*t.trip.load) : json(nullptr)},
-          {"cruise_speed_m_per_s", num(t.trip.cruise_speed_m_per_s)},
-          {"distance_m", num(t.trip.distance_m)},
-          {"mean_tension_n", num(t.mean_tension_n)},
-          {"ropes", ropes},
-          {"grooves", grooves},
-          {"alarms_raised", alarms}};
-}
 
 class StoredTripHistory final : public TripHistory {
  public:
@@ -63,31 +17,10 @@ class StoredTripHistory final : public TripHistory {
     std::string error;
     auto store = history::Store::open(path_, history::OpenMode::kReadOnly, &error);
     if (!store) return {{"available", false}, {"reason", error}, {"file", path_}, {"trips", json::array()}};
-    const std::vector<history::TripRecord> recent = store->recent_trips(static_cast<std::size_t>(std::max(limit, 1)));
-    std::vector<history::TripRecord> baseline_trips;
-    json baseline = json::array();
-    for (const history::BaselineMark& m : store->baseline()) {
-      baseline.push_back(m.trip_id);
-      if (auto t = store->trip(m.trip_id)) baseline_trips.push_back(std::move(*t));
-    }
-    const history::Fingerprint base = history::fingerprint(baseline_trips);
-    json out_trips = json::array();
-    for (const history::TripRecord& t : recent) out_trips.push_back(trip_json(t, base));
-    // The forecast as the daemon computed it after the newest trip: the stored hoist facts
-    // and options over the newest window of trips.
-    json forecast = nullptr;
-    if (const auto hoist = history::stored_hoist_facts(*store); hoist && !recent.empty()) {
-      const history::ForecastOptions options = history::stored_forecast_options(*store);
-      const history::ForecastInputs in = history::forecast_inputs(store->recent_trips(options.window_trips), *hoist);
-      if (in.model.check().empty())
-        forecast = json::parse(history::forecast_payload(history::forecast(in.ropes, in.model, options), recent.back().id));
-    }
-    return {{"available", true},
-            {"file", path_},
-            {"trips", out_trips},
-            {"baseline", baseline},
-            {"forecast", forecast},
-            {"warn_trips", num(store->setting_number(history::setting::kWarnTrips))}};
+    json doc = history::trips_document(*store, limit);
+    doc["file"] = path_;
+    doc["source"] = "file";
+    return doc;
   }
 
  private:

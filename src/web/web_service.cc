@@ -21,6 +21,8 @@
 #include "catenary/web/live_store.h"
 #include "catenary/web/page_views.h"
 #include "catenary/web/trip_history.h"
+#include "catenary/history/trips_document.h"
+#include "catenary/wire/topics.h"
 
 // Last: it brings <resolv.h>, whose `#define _res` breaks Eigen's templates included after it.
 #include <httplib.h>
@@ -156,6 +158,19 @@ struct WebService::Impl {
             {"push_interval_s", config.web.push_interval_s}, {"history_s", config.web.history_s}};
   }
 
+  // GET /api/history: the database file when it can be read (newest, and while the broker is
+  // away); else the history/trips document catenaryd last published, which is how a page
+  // running as another user (catenary-web.service) gets it; else why there is neither.
+  json trip_history() const {
+    json from_file = history->trips(history::kDocumentTrips);
+    if (from_file.value("available", false)) return from_file;
+    auto doc = store.trips_document();
+    if (!doc) return from_file;
+    (*doc)["source"] = "broker";
+    (*doc)["file_reason"] = from_file.value("reason", "");
+    return *doc;
+  }
+
   void login(const httplib::Request& req, httplib::Response& res);
   void command(const httplib::Request& req, httplib::Response& res, const std::string& name);
   void events(const httplib::Request& req, httplib::Response& res);
@@ -212,7 +227,7 @@ mqtt::Options WebService::Impl::mqtt_options(std::string* error) const {
   // What catenaryd publishes, not the sensor streams below the same prefix (thousands of
   // samples a second the page never shows).
   o.subscriptions = {{p + "/status", 1}, {p + "/alarm/#", 1}, {p + "/event/#", 1},
-                     {p + "/prediction/#", 1}, {p + "/estimate/#", 0}};
+                     {p + "/prediction/#", 1}, {p + "/estimate/#", 0}, {p + "/" + std::string(wire::kHistoryTripsPath), 1}};
   std::string password_file = config.daemon.broker.password_file;
   if (config.web.broker_override) {
     o.username = config.web.broker_username;
@@ -453,7 +468,7 @@ void WebService::Impl::routes() {
     res.set_header("Cache-Control", "no-store");
     send_json(res, 200, session_json(session_of(req)));
   });
-  server.Get("/api/history", [this](const Request&, Response& res) { send_json(res, 200, history->trips(50)); });
+  server.Get("/api/history", [this](const Request&, Response& res) { send_json(res, 200, trip_history()); });
   server.Get("/api/events", [this](const Request& req, Response& res) { events(req, res); });
   server.Post("/api/login", [this](const Request& req, Response& res) { login(req, res); });
   server.Post("/api/logout", [this](const Request& req, Response& res) {

@@ -12,7 +12,8 @@ bool carries_origin(Kind kind) {
     case Kind::kTrip: return true;
     case Kind::kStatus:
     case Kind::kEstimate:
-    case Kind::kPrediction: return false;
+    case Kind::kPrediction:
+    case Kind::kHistory: return false;
   }
   return false;
 }

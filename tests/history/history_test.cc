@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <nlohmann/json.hpp>
 
 #include "child_process.h"
@@ -61,10 +63,21 @@ TEST(History, WritesEachTripMarksTheCommissioningBaselineAndPublishesTheForecast
     std::vector<wire::OutMessage> published;
     for (const auto& m : trip_messages(i))
       for (auto& p : h->on_output(m)) published.push_back(std::move(p));
-    ASSERT_EQ(published.size(), 1u) << h->last_error();
+    ASSERT_EQ(published.size(), 2u) << h->last_error();
     EXPECT_EQ(published[0].path, "estimate/forecast");
     EXPECT_EQ(published[0].kind, Kind::kEstimate);
+    // The trips document, retained, for readers that cannot open the file: every trip so far
+    // (up to 50), the newest last, the commissioning baseline, and the same forecast.
+    EXPECT_EQ(published[1].path, "history/trips");
+    EXPECT_EQ(published[1].kind, Kind::kHistory);
+    EXPECT_TRUE(published[1].retain());
+    const json doc = json::parse(published[1].payload);
+    EXPECT_EQ(doc["available"], true);
+    ASSERT_EQ(doc["trips"].size(), static_cast<size_t>(i + 1));
+    EXPECT_EQ(doc["trips"].back()["id"], i + 1);
+    EXPECT_EQ(doc["baseline"].size(), static_cast<size_t>(std::min(i + 1, 3)));
     const json f = json::parse(published[0].payload);
+    EXPECT_EQ(doc["forecast"].is_null() ? json() : doc["forecast"]["ropes"], f["ropes"]);
     EXPECT_EQ(f["trip_id"], i + 1);
     ASSERT_EQ(f["ropes"].size(), 3u);
     const json& r2 = f["ropes"][1];
@@ -102,10 +115,10 @@ TEST(HistoryOutput, AnswersEachTripWithTheForecastAndServesOnlyTheBaselineComman
   EXPECT_EQ(out->name(), "history");
   std::vector<wire::OutMessage> more;
   for (int i = 0; i < 5; ++i) out->consume(trip_messages(i), kT0 + 100.0 * i, more);
-  // One estimate/forecast per trip, nothing else.
-  ASSERT_EQ(more.size(), 5u);
-  for (const auto& m : more) EXPECT_EQ(m.path, "estimate/forecast");
-  EXPECT_EQ(json::parse(more.back().payload)["trip_id"], 5);
+  // Per trip one estimate/forecast and one history/trips document, nothing else.
+  ASSERT_EQ(more.size(), 10u);
+  for (size_t i = 0; i < more.size(); ++i) EXPECT_EQ(more[i].path, i % 2 == 0 ? "estimate/forecast" : "history/trips");
+  EXPECT_EQ(json::parse(more[8].payload)["trip_id"], 5);
   // cmd/history/baseline is the output's; the pipeline's commands are not.
   more.clear();
   EXPECT_FALSE(out->command("alarm/ack", R"({"alarm": "imbalance/rope-1"})", kT0 + 600, more));

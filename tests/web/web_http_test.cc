@@ -66,6 +66,7 @@ class WebHttp : public ::testing::Test {
     // and with the suite running two at a time on two cores a round trip has taken over 1.5 s.
     json web = {{"port", web_port_}, {"login_failure_delay_s", kLoginDelayS}, {"command_timeout_s", 4.0}};
     if (with_users) web["users_file"] = write_users(dir_.file("users"), {{"anna", "s3cret pass"}, {"bo", "other"}});
+    for (const auto& [k, v] : extra_web_.items()) web[k] = v;
     const std::string tag = std::to_string(getpid());
     write_text(dir_.file("catenaryd.json"), web_test_config(broker_.port(), dir_.file("state"), tag, web).dump(2));
     web_ = std::make_unique<WebProcess>(dir_.file("catenaryd.json"), web_port_, dir_.file("web.log"));
@@ -91,6 +92,7 @@ class WebHttp : public ::testing::Test {
     return {cookie.substr(0, cookie.find(';')), parse(r->body).value("csrf_token", "")};
   }
 
+  json extra_web_ = json::object();  // more keys of the web section
   TempDir dir_{"catenary-web-http"};
   MosquittoBroker broker_;
   std::string error_;
@@ -134,6 +136,51 @@ TEST_F(WebHttp, WithoutUsersThePageIsReadOnly) {
   auto history = client_->Get("/api/history");
   ASSERT_TRUE(history);
   EXPECT_EQ(parse(history->body)["available"], false);
+}
+
+// Under systemd catenary-web runs as its own user and cannot open catenaryd's database
+// (a 0700 state directory): the History view then shows the history/trips document
+// catenaryd publishes retained after each trip, and says where it came from.
+TEST_F(WebHttp, WithoutItsFileTheHistoryComesFromTheBroker) {
+  extra_web_ = {{"history_db", dir_.file("not-readable.sqlite")}};
+  start(false);
+  if (!client_) return;
+  auto before = client_->Get("/api/history");
+  ASSERT_TRUE(before);
+  EXPECT_EQ(parse(before->body)["available"], false) << before->body;
+  const json doc = {{"available", true},
+                    {"trips", {{{"id", 7}, {"start_t", 100.0}, {"end_t", 180.0}, {"ropes", json::array()},
+                                {"grooves", json::array()}, {"alarms_raised", json::array()}}}},
+                    {"baseline", {7}}, {"forecast", nullptr}, {"warn_trips", 10}};
+  TestObserver daemon(broker_.port(), "web-http-history-" + std::to_string(getpid()));
+  ASSERT_TRUE(daemon.connected(10s));
+  ASSERT_EQ(daemon.publish(kPrefix + "/history/trips", doc.dump(), 1, true), 0);
+  json got;
+  for (auto start = Clock::now(); Clock::now() - start < 10s; std::this_thread::sleep_for(50ms)) {
+    auto r = client_->Get("/api/history");
+    if (r && r->status == 200 && parse(r->body).value("available", false)) {
+      got = parse(r->body);
+      break;
+    }
+  }
+  ASSERT_TRUE(got.is_object()) << "the broker's history never reached /api/history";
+  EXPECT_EQ(got["source"], "broker");
+  EXPECT_NE(got.value("file_reason", "").find("not-readable.sqlite"), std::string::npos) << got.dump();
+  ASSERT_EQ(got["trips"].size(), 1u);
+  EXPECT_EQ(got["trips"][0]["id"], 7);
+  EXPECT_EQ(got["baseline"], json::array({7}));
+  // Not in /api/state's topics: it is the History view's, and large.
+  auto state = client_->Get("/api/state");
+  ASSERT_TRUE(state);
+  EXPECT_FALSE(parse(state->body)["topics"].contains("history/trips"));
+  // Cleared (an empty retained message): nothing from the broker any more.
+  ASSERT_EQ(daemon.publish(kPrefix + "/history/trips", "", 1, true), 0);
+  bool cleared = false;
+  for (auto start = Clock::now(); Clock::now() - start < 10s && !cleared; std::this_thread::sleep_for(50ms)) {
+    auto r = client_->Get("/api/history");
+    cleared = r && parse(r->body)["available"] == false;
+  }
+  EXPECT_TRUE(cleared);
 }
 
 TEST_F(WebHttp, WrongPasswordIsRefusedAfterTheDelay) {

@@ -73,6 +73,11 @@ class LiveStore {
   // tension that modal estimate was computed from (the latest may be a newer one).
   std::optional<nlohmann::json> tension_paired_with(const std::string& modal_suffix) const;
 
+  // The latest history/trips document catenaryd published (retained, after each trip): the
+  // History view's data when the database file cannot be read (docs/web.md, "History"). Kept
+  // apart from the topics of /api/state: it is large and changes once a trip.
+  std::optional<nlohmann::json> trips_document() const;
+
  private:
   void record_history(const std::string& suffix, const nlohmann::json& payload, double received_s);
   void append(const std::string& name, double t_s, double value);
@@ -92,6 +97,7 @@ class LiveStore {
   std::uint64_t event_count_ = 0;
   std::map<std::string, std::deque<SeriesPoint>> series_;
   std::map<std::string, nlohmann::json> paired_tension_;
+  std::optional<nlohmann::json> trips_document_;
   StoreCounters counters_;
 };
 

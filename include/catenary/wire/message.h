@@ -17,9 +17,10 @@ enum class Kind : std::uint8_t {
   kEstimate,    // estimate/...: the live estimates, superseded by the next
   kPrediction,  // prediction/...: the latest model prediction
   kTrip,        // event/trip: one trip of the winder, when it has ended
+  kHistory,     // history/trips: the trip history's document, superseded by the next trip's
 };
 
-inline constexpr int kKindCount = 7;
+inline constexpr int kKindCount = 8;
 
 // How a kind is delivered. QoS 0 for what the next message supersedes (nothing piles up in
 // memory while the broker is away); QoS 1 for the rest. Durable: written to the outbox on
@@ -39,11 +40,12 @@ constexpr Delivery delivery(Kind kind) {
     case Kind::kEstimate: return {0, false, false};
     case Kind::kPrediction: return {1, true, false};
     case Kind::kTrip: return {1, false, false};
+    case Kind::kHistory: return {1, true, false};  // retained: a reader starting late has it
   }
   return {};
 }
 
-// "status", "alarm-state", "alarm-event", "reply", "estimate", "prediction", "trip".
+// "status", "alarm-state", "alarm-event", "reply", "estimate", "prediction", "trip", "history".
 constexpr const char* kind_name(Kind kind) {
   switch (kind) {
     case Kind::kStatus: return "status";
@@ -53,6 +55,7 @@ constexpr const char* kind_name(Kind kind) {
     case Kind::kEstimate: return "estimate";
     case Kind::kPrediction: return "prediction";
     case Kind::kTrip: return "trip";
+    case Kind::kHistory: return "history";
   }
   return "unknown";
 }

@@ -21,6 +21,7 @@ inline constexpr std::string_view kRotationPath = "estimate/rotation";
 inline constexpr std::string_view kTensionPath = "estimate/tension";
 inline constexpr std::string_view kHealthPath = "estimate/health";
 inline constexpr std::string_view kAdvisoryPath = "estimate/advisory";
+inline constexpr std::string_view kHistoryTripsPath = "history/trips";
 // Commands come in below this path: cmd/<name>, e.g. cmd/alarm/ack.
 inline constexpr std::string_view kCommandPath = "cmd/";
 
