@@ -65,7 +65,12 @@ PredictionScheduler::PredictionScheduler(const config::MonitorConfig& config, Pr
 
 void PredictionScheduler::observe(const Estimates& e) {
   live_load_ = e.load.valid ? std::optional(e.load.load) : std::nullopt;
-  speed_from_fallback_ = e.state_source != StateSource::kSpeed;
+  // The speed stream counts as missing once it has been for kSpeedMissingHoldS: a dropout of
+  // a few blocks (a broker or network hiccup) must not swing the prediction to the standard
+  // trip and back, raising and clearing amplitude alarms of a trip nobody runs.
+  if (e.state_source == StateSource::kSpeed) speed_missing_since_s_.reset();
+  else if (!speed_missing_since_s_) speed_missing_since_s_ = e.t_s;
+  speed_from_fallback_ = speed_missing_since_s_ && e.t_s - *speed_missing_since_s_ >= kSpeedMissingHoldS;
   for (const estimate::Trip& trip : e.completed_trips) {
     const estimate::TripProfileConversion c = estimate::to_trip_profile(trip, config_.hoist.standard_trip);
     if (!c.profile) continue;  // no distance or speed: nothing the model could run

@@ -238,7 +238,17 @@ TEST(PredictionScheduler, WithoutTheSpeedStreamTheStandardTripIsPredictedToo) {
   e.state_source = StateSource::kFallback;
   e.completed_trips = {seen_trip(kT0 - 100, slow, 0.7, c.hoist.standard_trip.distance_m,
                                  model::TripDirection::kDescending)};
-  ASSERT_TRUE(s.schedule(e, kT0));
+  // Missing for less than kSpeedMissingHoldS: a dropout, the trips seen alone.
+  e.t_s = kT0 - kSpeedMissingHoldS + 1;
+  ASSERT_TRUE(s.schedule(e, e.t_s));
+  ASSERT_EQ(predictor.submitted.back().trips.size(), 1u);
+  EXPECT_EQ(predictor.submitted.back().trips[0].source, TripProfileSource::kObserved);
+  predictor.finish();
+  s.take();
+  e.completed_trips.clear();
+  // Missing since kT0 - hold + 1 and still at kT0 + 1: the standard trip too.
+  e.t_s = kT0 + 1;
+  ASSERT_TRUE(s.schedule(e, e.t_s + c.prediction.interval_s));
   const PredictionRequest& r = predictor.submitted.back();
   ASSERT_EQ(r.trips.size(), 2u);
   EXPECT_EQ(r.trips[0].source, TripProfileSource::kObserved);

@@ -20,6 +20,10 @@
 
 namespace catenary::service {
 
+// How long the speed stream must be missing before the standard trip is predicted beside the
+// trips seen (s): longer than a dropout of a few blocks, far shorter than a trip.
+inline constexpr double kSpeedMissingHoldS = 5;
+
 class PredictionScheduler {
  public:
   // Both outlive the scheduler.
@@ -57,7 +61,8 @@ class PredictionScheduler {
   std::deque<PredictionTrip> observed_;    // the last trip_profiles trips seen, newest first
   std::optional<PredictionTrip> current_;  // the trip in progress, at its top speed so far
   bool waiting_for_cruise_ = false;        // a trip in progress has not reached its top yet
-  bool speed_from_fallback_ = false;       // no current speed stream at the last refresh
+  bool speed_from_fallback_ = false;       // no current speed stream for kSpeedMissingHoldS
+  std::optional<double> speed_missing_since_s_;  // the first refresh without it
   std::uint64_t next_sequence_ = 1;
 };
 
