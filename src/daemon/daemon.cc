@@ -130,17 +130,9 @@ bool Daemon::init(const std::string& config_file, std::string* error, int* exit_
                   outbox_->pending_count());
 
   // Channels read from Sparkplug gateways: their births, data and deaths on this connection.
-  // The gateway input is given scale 1, offset 0: the Ingestor applies the channel entry's
-  // scale and offset, as to the channel's topic (the same entry gave both).
-  std::vector<std::string> subscriptions = monitor_->subscriptions();
-  if (!config_->sparkplug.channels.empty()) {
-    sparkplug::GatewayInputOptions g{config_->sparkplug.channels, config_->sparkplug.reorder_timeout_s,
-                                     config_->sparkplug.rebirth_min_interval_s};
-    for (auto& c : g.channels) c.scale = 1, c.offset = 0;
-    gateway_ = std::make_unique<sparkplug::GatewayInput>(std::move(g));
-    for (const auto& s : gateway_->subscriptions()) subscriptions.push_back(s.topic);
-    logger_->info("{} channels read from Sparkplug gateways", config_->sparkplug.channels.size());
-  }
+  gateway_ = make_gateway_input(*config_);
+  const std::vector<std::string> subscriptions = input_subscriptions(*monitor_, gateway_.get());
+  if (gateway_) logger_->info("{} channels read from Sparkplug gateways", config_->sparkplug.channels.size());
   client_options_ = client_options(config_->broker);
   if (!complete_client_options(client_options_, config_->broker, monitor_->topics().full(wire::kStatusPath),
                                subscriptions, wall_s(), error, monitor_->topics().command_filter()))

@@ -12,6 +12,23 @@ namespace {
 constexpr double kProblemLogPeriodS = 60;  // the gateway's problems: one line a minute at most
 }
 
+// The gateway input is given scale 1, offset 0: the Ingestor applies the channel entry's
+// scale and offset, as to the channel's topic (the same entry gave both).
+std::unique_ptr<sparkplug::GatewayInput> make_gateway_input(const config::DaemonConfig& config) {
+  if (config.sparkplug.channels.empty()) return nullptr;
+  sparkplug::GatewayInputOptions g{config.sparkplug.channels, config.sparkplug.reorder_timeout_s,
+                                   config.sparkplug.rebirth_min_interval_s};
+  for (auto& c : g.channels) c.scale = 1, c.offset = 0;
+  return std::make_unique<sparkplug::GatewayInput>(std::move(g));
+}
+
+std::vector<std::string> input_subscriptions(const service::Monitor& monitor, const sparkplug::GatewayInput* gateway) {
+  std::vector<std::string> out = monitor.subscriptions();
+  if (gateway)
+    for (const auto& s : gateway->subscriptions()) out.push_back(s.topic);
+  return out;
+}
+
 bool Daemon::gateway_message(std::string_view topic, std::string_view payload, double now_s) {
   if (!gateway_ || topic.rfind(sparkplug::kNamespace, 0) != 0) return false;
   apply_gateway(gateway_->on_message(topic, payload, now_s), now_s);

@@ -65,9 +65,11 @@ void Daemon::reload() {
   auto next = std::make_unique<config::DaemonConfig>(std::move(*fresh));
   keep_history_section(*next, *config_);
   auto monitor = std::make_unique<service::Monitor>(next->monitor, *predictor_);
+  // A new gateway input (unborn: the gateways' next data asks them for a rebirth).
+  auto gateway = make_gateway_input(*next);
   mqtt::Options options = client_options(next->broker);
   if (!complete_client_options(options, next->broker, monitor->topics().full(wire::kStatusPath),
-                               monitor->subscriptions(), 0, &error, monitor->topics().command_filter()))
+                               input_subscriptions(*monitor, gateway.get()), 0, &error, monitor->topics().command_filter()))
     return refuse(error);
   if (json::Problems p; !check_client_options(options, p)) return refuse(p.text());
   if (next->state_dir != config_->state_dir)
@@ -87,6 +89,7 @@ void Daemon::reload() {
     in_flight_.clear();  // those events stay pending in the outbox: republished on connect
   }
   monitor_ = std::move(monitor);
+  gateway_ = std::move(gateway);
   config_ = std::move(next);
   client_options_ = std::move(options);
   logger_->set_level(spdlog::level::from_str(config_->log_level));

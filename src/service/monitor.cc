@@ -1,6 +1,7 @@
 #include "catenary/service/monitor.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "catenary/json/text.h"
 #include "catenary/service/command_check.h"
@@ -204,9 +205,33 @@ void Monitor::tick(double wall_s, std::vector<wire::OutMessage>& out) {
     if (const alarm::AlarmState* s = engine_.find(id))
       out.push_back({Kind::kAlarmState, wire::alarm_state_path(id), wire::state_payload(*s, evaluator_.marks(id)),
                      std::nullopt});
+    published.push_back(id);
   }
+  republish_moved_values(published, now_s, out);
   if (scheduler_.schedule(e, now_s)) ++counters_.predictions_submitted;
   take_prediction(now_s, out);
+}
+
+// An active alarm's retained state follows its value: published again when the value has
+// moved by more than kValueRepublishShare of the limit since the state last published, at
+// most every kValueRepublishS. Otherwise the state shows the value of its last transition
+// (an amplitude alarm raised at 495 mm keeps saying 495 mm while the collision message of
+// the same catenary, decided later, quotes 205 mm): one alarm, one current value.
+void Monitor::republish_moved_values(const std::vector<alarm::AlarmId>& published, double now_s,
+                                     std::vector<wire::OutMessage>& out) {
+  for (const alarm::AlarmState& s : engine_.all_states()) {
+    auto& last = published_values_[s.id];
+    const bool just_published = std::find(published.begin(), published.end(), s.id) != published.end();
+    if (just_published || !s.active || !s.value || !last.value) {
+      if (just_published || !last.value) last = {s.value, now_s};
+      continue;
+    }
+    const double moved = std::abs(*s.value - *last.value);
+    if (moved <= kValueRepublishShare * std::max(std::abs(s.limit), 1e-12) || now_s - last.t_s < kValueRepublishS) continue;
+    out.push_back({Kind::kAlarmState, wire::alarm_state_path(s.id), wire::state_payload(s, evaluator_.marks(s.id)),
+                   std::nullopt});
+    last = {s.value, now_s};
+  }
 }
 
 void Monitor::poll_predictions(double wall_s, std::vector<wire::OutMessage>& out) { take_prediction(clock(wall_s), out); }

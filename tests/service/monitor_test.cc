@@ -193,3 +193,49 @@ TEST(Monitor, RestoredAlarmsKeepTheirStateAndIds) {
 
 }  // namespace
 }  // namespace catenary::service
+
+namespace catenary::service {
+namespace {
+
+// One alarm, one current value: an active alarm's retained state follows its value (more than
+// kValueRepublishShare of the limit moved, at most every kValueRepublishS), not only its
+// transitions. Rope 1's share rises from 1.25 to 1.40 over 120 s: imbalance critical
+// (>= 20 %) throughout, no transition after the first, while the value climbs 15 points.
+TEST(Monitor, AnActiveAlarmsStateFollowsItsValue) {
+  Harness h;
+  const double rise_s = 120, end_s = 150;
+  std::vector<double> publish_t;  // when a state of imbalance/rope-1 was published
+  for (int i = 0; i * 0.2 < end_s; ++i) {
+    const double t = kT0 + 0.2 * i;
+    const double b1 = 1.25 + 0.15 * std::min(0.2 * i / rise_s, 1.0);
+    for (int k = 1; k <= 4; ++k) {
+      const double share = k == 1 ? b1 : (4 - b1) / 3;
+      std::vector<double> v(10);
+      for (size_t j = 0; j < v.size(); ++j) v[j] = share * 6.44 + 0.005 * std::sin(1.7 * double(i * 10 + j) + k);
+      h.send("in/equalizer/" + std::to_string(k) + "/pressure", block(t, 0.02, v), t + 0.21);
+    }
+    const size_t before = h.out.size();
+    h.monitor.tick(t + 0.21, h.out);
+    for (size_t m = before; m < h.out.size(); ++m)
+      if (h.out[m].path == "alarm/imbalance/rope-1") publish_t.push_back(t + 0.21);
+  }
+  const auto states = h.on("alarm/imbalance/rope-1");
+  ASSERT_FALSE(states.empty());
+  const auto& last = states.back();
+  ASSERT_TRUE(last["active"].get<bool>()) << last.dump();
+  EXPECT_EQ(last["severity"], "critical");
+  const double limit = last["limit"].get<double>();
+  // The final share is 1.40: |b - 1| = 40 %. The state trails it by at most the share of the
+  // limit plus what the value climbs in kValueRepublishS (0.125 points/s), and the smoothing.
+  const double slack = kValueRepublishShare * limit + 0.15 * 100 / rise_s * kValueRepublishS + 0.5;
+  EXPECT_NEAR(last["value"].get<double>(), 40.0, slack) << last.dump();
+  // Republished as it climbed: not only at the transition (the first states).
+  EXPECT_GE(publish_t.size(), 5u);
+  for (size_t i = 1; i < publish_t.size(); ++i)
+    if (publish_t[i - 1] > kT0 + 30) {
+      EXPECT_GE(publish_t[i] - publish_t[i - 1], kValueRepublishS - 1e-6);
+    }
+}
+
+}  // namespace
+}  // namespace catenary::service

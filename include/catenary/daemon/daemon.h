@@ -52,6 +52,12 @@ struct Counters {
   std::uint64_t reloads_refused = 0;
 };
 
+// gateway_feed.cc: the gateway input of a configuration (null without channels read from
+// Sparkplug gateways), and the filters the main connection subscribes to: the pipeline's
+// inputs and commands, and the gateways' topics.
+std::unique_ptr<sparkplug::GatewayInput> make_gateway_input(const config::DaemonConfig& config);
+std::vector<std::string> input_subscriptions(const service::Monitor& monitor, const sparkplug::GatewayInput* gateway);
+
 class Daemon {
  public:
   // Loads and validates the configuration, opens the state directory (created 0700 when

@@ -37,6 +37,11 @@ struct MonitorCounters {
   std::uint64_t forecasts_refused = 0;
 };
 
+// An active alarm's retained state is published again when its value moved by more than this
+// share of its limit (5 %), at most every kValueRepublishS (10 s) per alarm.
+inline constexpr double kValueRepublishShare = 0.05;
+inline constexpr double kValueRepublishS = 10;
+
 class Monitor {
  public:
   // The config must be valid (config::load_daemon_config); config and predictor outlive
@@ -105,6 +110,13 @@ class Monitor {
 
   // The clock: the caller's, plus in event-clock mode the lead of the newest sample over it.
   double clock(double now_s) const { return now_s + lead_s_; }
+  void republish_moved_values(const std::vector<alarm::AlarmId>& published, double now_s,
+                              std::vector<wire::OutMessage>& out);
+  struct PublishedValue {
+    std::optional<double> value;
+    double t_s = 0;
+  };
+  std::map<alarm::AlarmId, PublishedValue> published_values_;  // the value each state last carried
   void observe_event_time(const wire::Route& route, double now_s);
 
   const config::MonitorConfig& config_;
