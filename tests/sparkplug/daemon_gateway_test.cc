@@ -3,6 +3,7 @@
 // codec (sparkplug-payload via node, spb.js): its winder speed feeds the pipeline with the
 // channel's scale applied once, its NDEATH makes the channel stale at once (the sensor alarm
 // names the death, not an age), and data with an alias its birth lacked asks for a rebirth.
+#include <signal.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -179,6 +180,18 @@ TEST_F(DaemonGatewayTest, AGatewayFeedsItsChannelItsDeathMakesItStaleAtOnceAndAn
   for (const auto& m : (*decoded)["metrics"])
     rebirth = rebirth || (m["name"] == "Node Control/Rebirth" && m["value"] == true);
   EXPECT_TRUE(rebirth) << decoded->dump();
+
+  // A reload (SIGHUP) starts a new gateway input: born again, the gateway feeds it.
+  d.signal(SIGHUP);
+  ASSERT_TRUE(d.log_contains("configuration reloaded", kWait)) << d.log();
+  birth(gw, 6);
+  const size_t before_reload_data = obs.received().size();
+  const std::int64_t t1 = now_ms();
+  for (int i = 0; i < 6; ++i) {
+    std::this_thread::sleep_until(std::chrono::system_clock::time_point(std::chrono::milliseconds(t1 + 500 * (i + 1))));
+    data(gw, 200, t1 + 500 * i);
+  }
+  EXPECT_TRUE(wait_after(obs, before_reload_data, speed_seen(2.0))) << d.log();
 }
 
 }  // namespace
