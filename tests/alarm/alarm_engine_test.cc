@@ -1,4 +1,5 @@
 #include "catenary/alarm/alarm_engine.h"
+#include "engine_support.h"
 
 #include <gtest/gtest.h>
 
@@ -7,9 +8,10 @@
 namespace catenary::alarm {
 namespace {
 
-constexpr OperatingContext kSteady{OperatingState::kSteady};
-constexpr OperatingContext kAccelerating{OperatingState::kAccelerating};
-constexpr double kT0 = 1765650000.0;  // epoch seconds, as in the contract's samples
+using testing::engine_with;
+using testing::kAccelerating;
+using testing::kSteady;
+using testing::kT0;
 
 // Collision risk of catenaries 3# and 4#: summed midspan amplitudes against the 350 mm clear
 // spacing. Delays are zero unless a test sets them.
@@ -23,13 +25,6 @@ AlarmRule collision_rule() {
   r.critical = 420;
   r.deadband = 10;
   return r;
-}
-
-AlarmEngine engine_with(const AlarmRule& r) {
-  std::string error;
-  auto engine = AlarmEngine::create({r}, &error);
-  EXPECT_TRUE(engine) << error;
-  return std::move(*engine);
 }
 
 TEST(AlarmOnDelay, ConditionHeldForLessThanTheDelayDoesNotActivate) {

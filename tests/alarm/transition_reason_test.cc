@@ -8,13 +8,15 @@
 #include <string>
 
 #include "catenary/alarm/alarm_engine.h"
+#include "engine_support.h"
 
 namespace catenary::alarm {
 namespace {
 
-constexpr OperatingContext kSteady{OperatingState::kSteady};
-constexpr OperatingContext kAccelerating{OperatingState::kAccelerating};
-constexpr double kT0 = 1765650000.0;
+using testing::engine_with;
+using testing::kAccelerating;
+using testing::kSteady;
+using testing::kT0;
 // A copy, not `unit = "%"`: GCC 12 at -O3 warns falsely (-Wrestrict, GCC PR 105329) when a
 // one-character literal is assigned to a std::string.
 const std::string kPercent = "%";
@@ -33,13 +35,6 @@ AlarmRule imbalance_rule() {
   r.on_delay_s = 10;
   r.off_delay_s = 60;
   return r;
-}
-
-AlarmEngine engine_with(const AlarmRule& r) {
-  std::string error;
-  auto engine = AlarmEngine::create({r}, &error);
-  EXPECT_TRUE(engine) << error;
-  return std::move(*engine);
 }
 
 std::string g4(double v) { return fmt::format("{:.4g}", v); }
