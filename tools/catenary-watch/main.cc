@@ -92,6 +92,14 @@ void print_transition(const json& t) {
   std::fflush(stdout);
 }
 
+// The test that decided the present state, without the value it saw then ("≥ 100 mm; now
+// 129 mm" -> "≥ 100 mm"): the table's value column has the current one (docs/alarms.md).
+std::string decided_by(const json& s) {
+  std::string why = str(s, "reason");
+  if (const auto p = why.find("; now "); p != std::string::npos) why.erase(p);
+  return why;
+}
+
 void print_table(const std::map<std::string, json>& states, bool all) {
   std::printf("\n%-28s %-12s %-9s %12s %16s  %-8s  %s\n", "alarm", "state", "severity", "value",
               "limit (severity)", "since", "decided by");
@@ -103,15 +111,16 @@ void print_table(const std::map<std::string, json>& states, bool all) {
     const double since = s.contains("since") && s["since"].is_number() ? s["since"].get<double>() : 0;
     std::printf("%-28s %-12s %-9s %12s %16s  %-8s  %s\n", id.c_str(), str(s, "state").c_str(),
                 str(s, "severity").c_str(), value_text(s).c_str(), limit_text(s).c_str(),
-                since > 0 ? clock_text(since).c_str() : "-", str(s, "reason").c_str());
+                since > 0 ? clock_text(since).c_str() : "-", decided_by(s).c_str());
     ++shown;
   }
   if (!shown) std::printf("(no alarm active or awaiting acknowledgement)\n");
   std::printf("%zu alarms known, %zu shown", states.size(), shown);
   if (shown < states.size())
     std::printf(" (%zu left out: normal, nothing to acknowledge; --all lists them)", states.size() - shown);
-  std::printf(". limit: the threshold of the present severity (of the lowest when not active); "
-              "since: event time it became active (UTC)\n");
+  std::printf(". value: the latest (an active alarm's state follows its value); limit: the threshold of the "
+              "present severity (of the lowest when not active); since: event time it became active (UTC); "
+              "decided by: the test that set the present state\n");
   std::fflush(stdout);
 }
 
