@@ -141,9 +141,14 @@ std::set<std::string> raised_in_replay_output(const std::string& file) {
   return raised;
 }
 
-// The newest sample time in a recorded log: max over the payloads of t0 + (n - 1) dt, or t.
-double newest_sample_time(const std::string& file) {
-  double newest = 0;
+// The oldest and the newest sample time in a recorded log: over the payloads, t0 and
+// t0 + (n - 1) dt, or t.
+std::pair<double, double> sample_time_span(const std::string& file) {
+  double oldest = 0, newest = 0;
+  auto see = [&](double a, double b) {
+    oldest = oldest == 0 ? a : std::min(oldest, a);
+    newest = std::max(newest, b);
+  };
   for (const std::string& line : read_lines(file)) {
     const json r = parse(line);
     if (!r.is_object() || !r.contains("payload") || !r["payload"].is_string()) continue;
@@ -151,17 +156,43 @@ double newest_sample_time(const std::string& file) {
     if (!p.is_object()) continue;
     if (p.contains("t0") && p["t0"].is_number() && p.contains("v") && p["v"].is_array()) {
       const double dt = p.contains("dt") && p["dt"].is_number() ? p["dt"].get<double>() : 0;
-      newest = std::max(newest, p["t0"].get<double>() + dt * double(std::max<size_t>(p["v"].size(), 1) - 1));
+      const double t0 = p["t0"].get<double>();
+      see(t0, t0 + dt * double(std::max<size_t>(p["v"].size(), 1) - 1));
     } else if (p.contains("t") && p["t"].is_number()) {
-      newest = std::max(newest, p["t"].get<double>());
+      see(p["t"].get<double>(), p["t"].get<double>());
     }
   }
-  return newest;
+  return {oldest, newest};
+}
+
+// The first lines of a log that hold a word, for a failure message a CI log shows whole.
+std::string lines_with(const std::string& log, const std::string& word, std::size_t at_most = 10) {
+  std::string out;
+  std::size_t n = 0, begin = 0;
+  while (begin < log.size() && n < at_most) {
+    const std::size_t end = std::min(log.find('\n', begin), log.size());
+    const std::string_view line(log.data() + begin, end - begin);
+    if (line.find(word) != std::string_view::npos) {
+      out.append(line).append("\n");
+      ++n;
+    }
+    begin = end + 1;
+  }
+  return out;
 }
 
 // As tests/service/scenario_replay_test.cc: raise ⊆ raised ⊆ raise ∪ may_raise, and nothing
 // of not_raise / not_raise_types.
-void expect_exactly(const std::string& label, const std::set<std::string>& raised, const json& e) {
+// first_events: the first event of each raised alarm, when known (through the broker), so that
+// a failure says what the alarm said and when.
+void expect_exactly(const std::string& label, const std::set<std::string>& raised, const json& e,
+                    const std::map<std::string, json>& first_events = {}, double t0_s = 0) {
+  auto said = [&](const std::string& a) {
+    const auto it = first_events.find(a);
+    if (it == first_events.end()) return std::string();
+    return " (at +" + std::to_string(it->second.value("t", 0.0) - t0_s) + " s of the log: " +
+           it->second.value("message", std::string()) + "; " + it->second.value("degraded", json()).dump() + ")";
+  };
   auto list = [&](const char* key) {
     std::vector<std::string> v;
     if (e.contains(key))
@@ -173,9 +204,10 @@ void expect_exactly(const std::string& label, const std::set<std::string>& raise
     for (const std::string& a : list(key)) allowed.insert(a);
   for (const std::string& a : list("raise")) EXPECT_TRUE(raised.count(a)) << label << ": not raised: " << a;
   for (const std::string& a : raised) {
-    EXPECT_TRUE(allowed.count(a)) << label << ": raised but not expected: " << a;
+    EXPECT_TRUE(allowed.count(a)) << label << ": raised but not expected: " << a << said(a);
     for (const std::string& n : list("not_raise")) EXPECT_NE(a, n) << label;
-    for (const std::string& t : list("not_raise_types")) EXPECT_NE(a.substr(0, a.find('/')), t) << label << ": " << a;
+    for (const std::string& t : list("not_raise_types"))
+      EXPECT_NE(a.substr(0, a.find('/')), t) << label << ": " << a << said(a);
   }
 }
 
@@ -273,8 +305,8 @@ TEST_P(BundledScenarioThroughBroker, RaisesTheSameAlarmsAsDirectReplayAndAsItsRe
   recorder.signal(SIGINT);
   EXPECT_EQ(recorder.wait_or_kill(15s), 0) << recorder.log();
   const std::string daemon_log = daemon.log();
-  EXPECT_EQ(daemon_log.find("refused"), std::string::npos) << daemon_log;
-  EXPECT_EQ(daemon_log.find("dropped"), std::string::npos) << daemon_log;
+  EXPECT_EQ(daemon_log.find("refused"), std::string::npos) << lines_with(daemon_log, "refused");
+  EXPECT_EQ(daemon_log.find("dropped"), std::string::npos) << lines_with(daemon_log, "dropped");
 
   // Every event the daemon issued reached the subscriber: ids 1..max, none missing. Each
   // retained state carries the id of the transition that made it, so the largest of those is
@@ -303,7 +335,8 @@ TEST_P(BundledScenarioThroughBroker, RaisesTheSameAlarmsAsDirectReplayAndAsItsRe
   // (+ 0.25 s, half the smallest staleness threshold) lies outside the log.
   const std::size_t recorded_lines = read_lines(recorded).size();
   EXPECT_EQ(recorded_lines, lines) << "catenary-record missed messages";
-  const double cut_s = newest_sample_time(recorded) + 0.25;
+  const auto [log_start_s, log_end_s] = sample_time_span(recorded);
+  const double cut_s = log_end_s + 0.25;
   std::set<std::string> via_broker, after_end;
   for (const auto& [id, e] : events) {
     if (!e.value("active", false)) continue;
@@ -338,7 +371,10 @@ TEST_P(BundledScenarioThroughBroker, RaisesTheSameAlarmsAsDirectReplayAndAsItsRe
   const std::set<std::string> direct = raised_in_replay_output(dir.file("direct.out"));
   const std::set<std::string> from_recording = raised_in_replay_output(dir.file("recorded.out"));
 
-  expect_exactly(name + " through the broker", via_broker, expect);
+  std::map<std::string, json> first_events;
+  for (const auto& [id, e] : events)
+    if (e.value("active", false)) first_events.emplace(alarm_name(e), e);
+  expect_exactly(name + " through the broker", via_broker, expect, first_events, log_start_s);
   expect_exactly(name + " direct replay", direct, expect);
   expect_exactly(name + " replay of the recording", from_recording, expect);
   std::string only_via_broker;  // the first event of each alarm raised through the broker only
