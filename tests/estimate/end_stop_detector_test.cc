@@ -83,50 +83,89 @@ TEST(EndStopDetector, CruiseAloneIsNotDecidable) {
   for (const auto& c : r.cylinders) EXPECT_FALSE(c.stopped_equalising);
 }
 
-// The driver at reduced speed (6 m/s instead of 9.47: a cruise of 100 s, so a 60 s window
-// holds one ramp edge or two) while every share wanders as in the paper's fault case: b_k +
-// three sinusoids of 0.07 / 3 each, periods 20-120 s. On levels the wander weighs as much as
-// the edges and healthy elasticities ran from -1 to 10; on 1 s changes a wander moves a share
-// by at most 3 x 0.023 x 2 pi / 20 s x 1 s = 0.022 against the edge's 0.076 (a/g): on a
-// window with a single edge the slope is off by at most 0.022 / 0.076 = 0.29, so a healthy
-// elasticity stays within 1 +- 0.35 (with the noise), never under the 0.5 that flags, while
-// the stuck one stays under 0.2. Snapshots at 2 Hz, as PressureBins gives.
-TEST(EndStopDetector, AtReducedSpeedAWanderingShareIsNotAnEndStop) {
+// What a run of wandering shares decided: windows decided, the largest |1 - elasticity| of a
+// decided healthy cylinder, the largest |elasticity| of the stuck one, and healthy ones
+// flagged.
+struct WanderRun {
+  int decided = 0;
+  double worst_healthy_deviation = 0;
+  double worst_stuck_elasticity = 0;
+  int healthy_flagged = 0;
+};
+
+// The paper's masses and imbalance on a trip of cruise_m_per_s with ramps of a_m_per_s2, every
+// share wandering as in the paper's fault case (b_k + three sinusoids of 0.07 / 3 each, periods
+// 20-120 s), cylinder 1 held at 8.3 MPa; snapshots at 2 Hz, as PressureBins gives.
+WanderRun run_with_wander(double cruise_m_per_s, double a_m_per_s2, unsigned seed, const EndStopOptions& o) {
   model::TripProfile trip = testing::paper_trip_profile();
-  trip.cruise_speed_m_per_s = 6.0;
+  trip.cruise_speed_m_per_s = cruise_m_per_s;
+  trip.acceleration_m_per_s2 = trip.deceleration_m_per_s2 = a_m_per_s2;
   const auto profile = model::SpeedProfile::trapezoidal(trip);
-  for (unsigned seed = 1; seed <= 10; ++seed) {
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<double> period(20, 120), phase(0, 2 * 3.14159265358979);
-    std::normal_distribution<double> noise(0.0, kNoiseMpa / 5);  // a 0.5 s mean of 25 samples
-    std::vector<std::vector<std::array<double, 3>>> wander(4);   // amplitude, omega, phase
-    for (auto& w : wander)
-      for (int j = 0; j < 3; ++j) w.push_back({0.07 / 3, 2 * 3.14159265358979 / period(rng), phase(rng)});
-    EndStopDetector d(4);
-    int decided = 0;
-    for (double t = 0; t < 135; t += 0.5) {
-      const double pa = testing::paper_mean_tension_n(profile, t, 0) / testing::kPaperAreaM2 / 1e6;
-      std::vector<double> b(kImbalance), p(4);
-      double sum = 0;
-      for (std::size_t k = 0; k < 4; ++k) {
-        for (const auto& [a, w, ph] : wander[k]) b[k] += a * std::sin(w * t + ph);
-        sum += b[k];
-      }
-      for (std::size_t k = 0; k < 4; ++k) p[k] = (k == 0 ? 8.3 : b[k] * 4 / sum * pa) + noise(rng);
-      ASSERT_FALSE(d.push(t, p));
-      const auto r = d.evaluate();
-      if (!r.valid) continue;
-      ++decided;
-      for (std::size_t k = 1; k < 4; ++k) {
-        if (!r.cylinders[k].decidable) continue;
-        EXPECT_FALSE(r.cylinders[k].stopped_equalising) << "cylinder " << k + 1 << " t " << t << " seed " << seed;
-        EXPECT_NEAR(r.cylinders[k].elasticity, 1.0, 0.35) << "cylinder " << k + 1 << " t " << t;
-      }
-      if (r.cylinders[0].decidable) {
-        EXPECT_LT(std::abs(r.cylinders[0].elasticity), 0.2) << "t " << t;
-      }
+  const double trip_s = trip.distance_m / cruise_m_per_s + cruise_m_per_s / a_m_per_s2;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> period(20, 120), phase(0, 2 * 3.14159265358979);
+  std::normal_distribution<double> noise(0.0, kNoiseMpa / 5);  // a 0.5 s mean of 25 samples
+  std::vector<std::vector<std::array<double, 3>>> wander(4);   // amplitude, omega, phase
+  for (auto& w : wander)
+    for (int j = 0; j < 3; ++j) w.push_back({0.07 / 3, 2 * 3.14159265358979 / period(rng), phase(rng)});
+  EndStopDetector d(4, o);
+  WanderRun out;
+  for (double t = 0; t < trip_s + 25; t += 0.5) {
+    const double pa = testing::paper_mean_tension_n(profile, t, 0) / testing::kPaperAreaM2 / 1e6;
+    std::vector<double> b(kImbalance), p(4);
+    double sum = 0;
+    for (std::size_t k = 0; k < 4; ++k) {
+      for (const auto& [amp, w, ph] : wander[k]) b[k] += amp * std::sin(w * t + ph);
+      sum += b[k];
     }
-    EXPECT_GT(decided, 40) << "seed " << seed;  // every window with a ramp edge
+    for (std::size_t k = 0; k < 4; ++k) p[k] = (k == 0 ? 8.3 : b[k] * 4 / sum * pa) + noise(rng);
+    EXPECT_FALSE(d.push(t, p));
+    const auto r = d.evaluate();
+    if (!r.valid) continue;
+    ++out.decided;
+    for (std::size_t k = 1; k < 4; ++k) {
+      if (!r.cylinders[k].decidable) continue;
+      out.healthy_flagged += r.cylinders[k].stopped_equalising;
+      out.worst_healthy_deviation = std::max(out.worst_healthy_deviation, std::abs(r.cylinders[k].elasticity - 1));
+    }
+    if (r.cylinders[0].decidable)
+      out.worst_stuck_elasticity = std::max(out.worst_stuck_elasticity, std::abs(r.cylinders[0].elasticity));
+  }
+  return out;
+}
+
+// The driver at reduced speed (6 m/s instead of 9.47: a cruise of 100 s, so a 60 s window
+// holds one ramp edge or two) while every share wanders. On levels the wander weighs as much
+// as the edges and healthy elasticities ran from -1 to 10; on 0.5 s changes a wander moves a
+// share by at most 3 x 0.023 x 2 pi / 20 s x 0.5 s = 0.011 against the edge's a/g = 0.076: on
+// a window with a single edge the slope is off by at most 0.011 / 0.076 = 0.14, so a healthy
+// elasticity stays within 1 +- 0.25 (with the noise, and changes up to 1.5 s apart where a bin
+// is missing), never under the 0.5 that flags, while the stuck one stays under 0.2.
+TEST(EndStopDetector, AtReducedSpeedAWanderingShareIsNotAnEndStop) {
+  for (unsigned seed = 1; seed <= 10; ++seed) {
+    const WanderRun r = run_with_wander(6.0, 0.75, seed, {});
+    EXPECT_EQ(r.healthy_flagged, 0) << "seed " << seed;
+    EXPECT_LT(r.worst_healthy_deviation, 0.25) << "seed " << seed;
+    EXPECT_LT(r.worst_stuck_elasticity, 0.2) << "seed " << seed;
+    EXPECT_GT(r.decided, 40) << "seed " << seed;  // every window with a ramp edge
+  }
+}
+
+// A hoist with gentle ramps, 0.3 m/s^2 (steps of about 3.5 % of the tension, against the
+// paper's 7.6 %), at 4 m/s: a ramp lasts 13 s, so a 60 s window holds both its edges, whose
+// common movement (about 0.007) passes min_common_movement (0.004) as one edge of the paper's
+// hoist does; a window with one gentle edge (about 0.003) is not decided. There the wander
+// weighs 2.2 times as much against an edge as on the paper's hoist (0.011 / 0.035 = 0.31 at
+// most): a healthy elasticity stays within 1 +- 0.45 with the noise, above the 0.5 that
+// flags, and the stuck one under 0.2. A one-edge window would not do: with the threshold
+// lowered to 0.0016 to let it decide, seed 4 flags a healthy cylinder in 27 windows.
+TEST(EndStopDetector, AHoistWithGentleRampsDecidesOnTheWindowsThatHoldARamp) {
+  for (unsigned seed = 1; seed <= 10; ++seed) {
+    const WanderRun r = run_with_wander(4.0, 0.3, seed, {});
+    EXPECT_EQ(r.healthy_flagged, 0) << "seed " << seed;
+    EXPECT_LT(r.worst_healthy_deviation, 0.45) << "seed " << seed;
+    EXPECT_LT(r.worst_stuck_elasticity, 0.2) << "seed " << seed;
+    EXPECT_GT(r.decided, 40) << "seed " << seed;  // the windows holding the first ramp
   }
 }
 
