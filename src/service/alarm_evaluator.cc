@@ -12,7 +12,6 @@ namespace {
 
 using ingest::ChannelKind;
 
-
 using alarm::AlarmType;
 using alarm::OperatingState;
 

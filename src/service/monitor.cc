@@ -219,19 +219,19 @@ void Monitor::tick(double wall_s, std::vector<wire::OutMessage>& out) {
 // the same catenary, decided later, quotes 205 mm): one alarm, one current value.
 void Monitor::republish_moved_values(const std::vector<alarm::AlarmId>& published, double now_s,
                                      std::vector<wire::OutMessage>& out) {
-  for (const alarm::AlarmState& s : engine_.all_states()) {
+  engine_.for_each_state([&](const alarm::AlarmState& s) {
     auto& last = published_values_[s.id];
     const bool just_published = std::find(published.begin(), published.end(), s.id) != published.end();
     if (just_published || !s.active || !s.value || !last.value) {
       if (just_published || !last.value) last = {s.value, now_s};
-      continue;
+      return;
     }
     const double moved = std::abs(*s.value - *last.value);
-    if (moved <= kValueRepublishShare * std::max(std::abs(s.limit), 1e-12) || now_s - last.t_s < kValueRepublishS) continue;
+    if (moved <= kValueRepublishShare * std::max(std::abs(s.limit), 1e-12) || now_s - last.t_s < kValueRepublishS) return;
     out.push_back({Kind::kAlarmState, wire::alarm_state_path(s.id), wire::state_payload(s, evaluator_.marks(s.id)),
                    std::nullopt});
     last = {s.value, now_s};
-  }
+  });
 }
 
 void Monitor::poll_predictions(double wall_s, std::vector<wire::OutMessage>& out) { take_prediction(clock(wall_s), out); }

@@ -86,6 +86,12 @@ class AlarmEngine {
   // Precondition: has(id). (Returns a blank normal state otherwise.)
   const AlarmState& state(const AlarmId& id) const;
   std::vector<AlarmState> all_states() const;  // ordered by id
+  // Calls visit(state) for each alarm in id order, without copying (visit must not change
+  // the engine).
+  template <typename Visit>
+  void for_each_state(Visit&& visit) const {
+    for (const auto& [id, e] : entries_) visit(e.record.state);
+  }
   const AlarmRule* rule(const AlarmId& id) const;
 
   std::uint64_t next_event_id() const { return next_event_id_; }
