@@ -156,6 +156,7 @@ std::string AlarmEngine::reason_for(const Entry& e, const Published& before, dou
     case Cause::kShelfExpiry:
       return std::string("the shelf ended; condition ") + (tr.debounced != Severity::kNone ? "present" : "absent") + now;
     case Cause::kSuppress: return st.suppressed_reason;
+    case Cause::kRemoved: return "its rule is no longer in the configuration" + now;
     case Cause::kUnsuppress:
       return "winder " + r.meaningful_in.text() + " again: judged afresh from the next value" +
              (r.on_delay_s > 0 ? " (on-delay " + number_text(r.on_delay_s) + " s)" : std::string());
@@ -301,9 +302,14 @@ void AlarmEngine::reconcile(Entry& e, const Published& before, double t_s, Cause
 
 void AlarmEngine::emit_if_changed(Entry& e, const Published& before, double t_s, Cause cause,
                                   const std::string& who, Out& out) {
-  AlarmState& st = e.record.state;
   refresh_message(e);
-  if (published(st) == before) return;
+  if (published(e.record.state) == before) return;
+  out.push_back(transition(e, before, t_s, cause, who));
+}
+
+AlarmTransition AlarmEngine::transition(Entry& e, const Published& before, double t_s, Cause cause,
+                                        const std::string& who) {
+  AlarmState& st = e.record.state;
   AlarmTransition tr;
   tr.event_id = next_event_id_++;
   tr.id = st.id;
@@ -332,7 +338,24 @@ void AlarmEngine::emit_if_changed(Entry& e, const Published& before, double t_s,
   st.last_change_s = t_s;
   st.reason = tr.reason;
   st.decided_value = tr.decided_value;
-  out.push_back(std::move(tr));
+  return tr;
+}
+
+std::optional<AlarmTransition> AlarmEngine::remove(const AlarmId& id, double t_s) {
+  const auto it = entries_.find(id);
+  if (it == entries_.end()) return std::nullopt;
+  Entry& e = it->second;
+  const Published before = published(e.record.state);
+  AlarmState& st = e.record.state;
+  st.shelved = st.suppressed = false;
+  st.shelved_until_s.reset();
+  e.record.tracker.debounced = Severity::kNone;
+  set_isa(st, e.rule, e.record.tracker, IsaState::kNormal, t_s);
+  refresh_message(e);
+  // Always one transition, even from normal: the event says the alarm is gone.
+  AlarmTransition tr = transition(e, before, t_s, Cause::kRemoved, {});
+  entries_.erase(it);
+  return tr;
 }
 
 std::vector<AlarmTransition> AlarmEngine::update(const AlarmId& id, double value, double t_s,

@@ -37,7 +37,7 @@ constexpr std::array<std::pair<IsaState, const char*>, 6> kIsaStates{{
     {IsaState::kShelved, "shelved"},
     {IsaState::kSuppressed, "suppressed"},
 }};
-constexpr std::array<std::pair<Cause, const char*>, 7> kCauses{{
+constexpr std::array<std::pair<Cause, const char*>, 8> kCauses{{
     {Cause::kCondition, "condition"},
     {Cause::kAcknowledge, "ack"},
     {Cause::kShelve, "shelve"},
@@ -45,6 +45,7 @@ constexpr std::array<std::pair<Cause, const char*>, 7> kCauses{{
     {Cause::kShelfExpiry, "expiry"},
     {Cause::kSuppress, "suppress"},
     {Cause::kUnsuppress, "unsuppress"},
+    {Cause::kRemoved, "removed"},
 }};
 constexpr std::array<std::pair<OperatingState, const char*>, 5> kOperatingStates{{
     {OperatingState::kStopped, "stopped"},
@@ -76,6 +77,7 @@ const char* transition_kind(IsaState from, IsaState to, Severity from_severity, 
     case Cause::kShelfExpiry: return "shelf ended";
     case Cause::kSuppress: return "suppressed";
     case Cause::kUnsuppress: return "unsuppressed";
+    case Cause::kRemoved: return "removed";
     case Cause::kCondition: break;
   }
   if (active(to) && !active(from)) return "raised";

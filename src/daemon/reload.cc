@@ -75,6 +75,16 @@ void Daemon::reload() {
   if (next->state_dir != config_->state_dir)
     logger_->warn("state_dir changed to {}: takes effect at the next start (still {})", next->state_dir,
                   config_->state_dir);
+  // Alarms the new configuration has not (another hoist file, fewer ropes): each ends with a
+  // `removed` event, and its retained state leaves the broker, before the old monitor goes.
+  if (const auto removed = monitor_->alarms_not_in(*monitor); !removed.empty()) {
+    std::string names;
+    for (const auto& id : removed) names += (names.empty() ? "" : ", ") + id.text();
+    logger_->warn("the new configuration has no rule for {} alarm(s): removed ({})", removed.size(), names);
+    std::vector<OutMessage> out;
+    monitor_->remove_alarms(removed, wall_s(), out);
+    handle(out, wall_s());
+  }
   for (const auto& note : monitor->restore_alarms(monitor_->alarm_snapshot()))
     logger_->warn("alarm state: {}", note);
   monitor->reserve_event_ids_through(outbox_->max_id());

@@ -44,6 +44,25 @@ std::vector<std::string> Monitor::restore_alarms(const alarm::EngineSnapshot& sn
 
 void Monitor::reserve_event_ids_through(std::uint64_t id) { engine_.reserve_event_ids_through(id); }
 
+std::vector<alarm::AlarmId> Monitor::alarms_not_in(const Monitor& other) const {
+  std::vector<alarm::AlarmId> out;
+  engine_.for_each_state([&](const alarm::AlarmState& s) {
+    if (!other.engine_.has(s.id)) out.push_back(s.id);
+  });
+  return out;
+}
+
+void Monitor::remove_alarms(const std::vector<alarm::AlarmId>& ids, double wall_s, std::vector<wire::OutMessage>& out) {
+  const double now_s = clock(wall_s);
+  std::vector<alarm::AlarmTransition> gone;
+  for (const alarm::AlarmId& id : ids) {
+    if (auto t = engine_.remove(id, now_s)) gone.push_back(std::move(*t));
+    episode_first_id_.erase(id);
+    published_values_.erase(id);
+  }
+  emit(gone, out);
+}
+
 std::vector<std::string> Monitor::subscriptions() const {
   std::vector<std::string> filters;
   for (const auto& route : topic_map_.routes()) filters.push_back(route.topic);
@@ -164,6 +183,8 @@ void Monitor::emit(const std::vector<alarm::AlarmTransition>& transitions, std::
     out.push_back({Kind::kAlarmEvent, std::string(wire::kAlarmEventPath), wire::transition_payload(t, marks), t.event_id});
     if (const alarm::AlarmState* s = engine_.find(t.id))
       out.push_back({Kind::kAlarmState, wire::alarm_state_path(t.id), wire::state_payload(*s, marks), std::nullopt});
+    else  // removed: its retained state is cleared
+      out.push_back({Kind::kAlarmState, wire::alarm_state_path(t.id), std::string(), std::nullopt});
   }
 }
 

@@ -27,6 +27,40 @@ AlarmRule collision_rule() {
   return r;
 }
 
+// A rule that leaves the configuration: one last transition, active or not, to normal with
+// the next event id and cause "removed"; the engine then has no such alarm, and a second
+// removal gives nothing.
+TEST(AlarmRemoval, AnActiveAlarmEndsWithOneRemovedTransitionAndIsGone) {
+  AlarmRule r = collision_rule();
+  AlarmEngine e = engine_with(r);
+  const auto raised = e.update(r.id, 400, kT0, kSteady);
+  ASSERT_EQ(raised.size(), 1u);
+  const auto gone = e.remove(r.id, kT0 + 5);
+  ASSERT_TRUE(gone);
+  EXPECT_EQ(gone->event_id, raised[0].event_id + 1);
+  EXPECT_EQ(gone->from, IsaState::kUnackActive);
+  EXPECT_EQ(gone->to, IsaState::kNormal);
+  EXPECT_EQ(gone->from_severity, Severity::kAlarm);
+  EXPECT_EQ(gone->severity, Severity::kNone);
+  EXPECT_EQ(gone->cause, Cause::kRemoved);
+  EXPECT_DOUBLE_EQ(gone->t_s, kT0 + 5);
+  EXPECT_STREQ(transition_kind(gone->from, gone->to, gone->from_severity, gone->severity, gone->cause), "removed");
+  EXPECT_FALSE(e.has(r.id));
+  EXPECT_FALSE(e.remove(r.id, kT0 + 6));
+  EXPECT_EQ(e.next_event_id(), gone->event_id + 1);
+}
+
+TEST(AlarmRemoval, ANormalAlarmToo) {
+  AlarmRule r = collision_rule();
+  AlarmEngine e = engine_with(r);
+  const auto gone = e.remove(r.id, kT0);
+  ASSERT_TRUE(gone);
+  EXPECT_EQ(gone->from, IsaState::kNormal);
+  EXPECT_EQ(gone->to, IsaState::kNormal);
+  EXPECT_EQ(gone->cause, Cause::kRemoved);
+  EXPECT_FALSE(e.has(r.id));
+}
+
 TEST(AlarmOnDelay, ConditionHeldForLessThanTheDelayDoesNotActivate) {
   AlarmRule r = collision_rule();
   r.on_delay_s = 10;

@@ -466,6 +466,65 @@ TEST_F(DaemonTest, SighupWithABadFileKeepsRunningAndWithAGoodOneReloads) {
   EXPECT_EQ(d.wait(kWait), 0) << d.log();
 }
 
+// A reload onto a hoist with fewer ropes (six, then the paper's four) takes the alarms of ropes
+// 5 and 6 out: each ends with a `removed` event (an active one too), and its retained state
+// leaves the broker, so that SCADA does not show an alarm nobody can clear. Those of ropes 1-4
+// stay.
+TEST_F(DaemonTest, AReloadThatDropsAlarmsSendsRemovedEventsAndClearsTheirRetainedStates) {
+  MosquittoBroker broker;
+  ASSERT_TRUE(broker.start());
+  TestObserver obs(broker.port(), "obs-" + prefix_.substr(5));
+  ASSERT_TRUE(obs.subscribe(prefix_ + "/#", 1));
+  json config = test_config(broker.port(), prefix_, dir_.file("state"));
+  const std::string four_ropes = config["hoist_file"];
+  config["hoist_file"] = std::string(CATENARY_SOURCE_DIR) + "/config/hoists/six-rope.json";
+  const std::string file = write_config(config);
+  DaemonProcess d({"--config", file}, dir_.file("daemon.log"));
+  // No data comes: rope 6's deflection sensor alarm is raised after the 1 s grace.
+  const std::string gone = prefix_ + "/alarm/sensor/sheave-6-deflection";
+  const std::string kept = prefix_ + "/alarm/sensor/sheave-4-deflection";
+  ASSERT_TRUE(obs.wait_for([&](const auto& m) { return m.topic == gone && parse(m.payload).value("active", false); },
+                           kWait))
+      << d.log();
+  ASSERT_TRUE(retained_payload(broker.port(), prefix_ + "/alarm/amplitude/catenary-5", 5s)) << d.log();
+
+  config["hoist_file"] = four_ropes;
+  write_config(config);
+  d.signal(SIGHUP);
+  ASSERT_TRUE(d.log_contains("configuration reloaded", kWait)) << d.log();
+  EXPECT_TRUE(d.log_contains("removed", kWait)) << d.log();
+  auto removed_event = [&](const std::string& type, const std::string& subject) {
+    return obs.wait_for([&](const auto& m) {
+      const json j = parse(m.payload);
+      return m.topic == prefix_ + "/event/alarm" && j.value("type", "") == type && j.value("subject", "") == subject &&
+             j.value("cause", "") == "removed";
+    }, kWait);
+  };
+  const auto sensor_gone = removed_event("sensor", "sheave-6-deflection");
+  ASSERT_TRUE(sensor_gone) << d.log();
+  const json e = parse(sensor_gone->payload);
+  EXPECT_EQ(e.value("what", ""), "removed");
+  EXPECT_EQ(e.value("from", ""), "unack_active");
+  EXPECT_EQ(e.value("to", ""), "normal");
+  EXPECT_FALSE(e.value("active", true));
+  EXPECT_TRUE(removed_event("amplitude", "catenary-6"));
+  EXPECT_TRUE(removed_event("collision", "catenary-5-6"));
+  // By now every removed event has come: each names rope 5 or 6 (collision/catenary-4-5 too).
+  for (const auto& m : obs.received()) {
+    const json j = parse(m.payload);
+    if (m.topic == prefix_ + "/event/alarm" && j.value("cause", "") == "removed") {
+      EXPECT_NE(j.value("subject", "").find_first_of("56"), std::string::npos) << m.payload;
+    }
+  }
+  // Their retained states are gone; rope 4's stays.
+  EXPECT_FALSE(retained_payload(broker.port(), gone, 2s));
+  EXPECT_FALSE(retained_payload(broker.port(), prefix_ + "/alarm/amplitude/catenary-5", 2s));
+  EXPECT_TRUE(retained_payload(broker.port(), kept, 5s));
+  EXPECT_TRUE(d.running());
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(kWait), 0) << d.log();
+}
+
 TEST_F(DaemonTest, NotifiesSystemdReadyStatusWatchdogAndStoppingEvenWithTheBrokerDown) {
   MosquittoBroker broker;  // never started: READY=1 must not wait for it
   NotifySocket notify(dir_.file("notify.sock"));

@@ -81,6 +81,11 @@ class AlarmEngine {
   CommandResult shelve(const AlarmId& id, double until_s, double t_s, const std::string& who);
   CommandResult unshelve(const AlarmId& id, double t_s, const std::string& who);
 
+  // Takes the alarm out (its rule left the configuration): one last transition, to normal
+  // with no severity, cause kRemoved, whatever it was (an active alarm too: nobody can
+  // acknowledge it any more). Nothing when the id is unknown.
+  std::optional<AlarmTransition> remove(const AlarmId& id, double t_s);
+
   bool has(const AlarmId& id) const { return entries_.count(id) != 0; }
   const AlarmState* find(const AlarmId& id) const;
   // Precondition: has(id). (Returns a blank normal state otherwise.)
@@ -131,6 +136,9 @@ class AlarmEngine {
   // A transition (with the next event id) when published(state) differs from `before`.
   void emit_if_changed(Entry& e, const Published& before, double t_s, Cause cause,
                        const std::string& who, Out& out);
+  // The transition from `before` to the entry's state now, with the next event id; the
+  // state records it as its last change.
+  AlarmTransition transition(Entry& e, const Published& before, double t_s, Cause cause, const std::string& who);
   void refresh_message(Entry& e);
   // How a transition from `before` to the present state was decided, in words.
   std::string reason_for(const Entry& e, const Published& before, double t_s, Cause cause,

@@ -35,6 +35,7 @@ enum class Cause {
   kShelfExpiry,  // the shelf's end time passed
   kSuppress,     // the operating state left the rule's meaningful states
   kUnsuppress,   // ... and came back
+  kRemoved,      // its rule left the configuration (a reload): the alarm is gone
 };
 
 const char* cause_name(Cause c);  // "condition", "ack", "shelve", "unshelve", "expiry", ...

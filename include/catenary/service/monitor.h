@@ -51,6 +51,11 @@ class Monitor {
   // Alarm states and event ids saved by an earlier run; returns notes for the log.
   std::vector<std::string> restore_alarms(const alarm::EngineSnapshot& snapshot);
   void reserve_event_ids_through(std::uint64_t used_id);
+  // The alarms this monitor has that `other` has not (a reload's configuration dropped them).
+  std::vector<alarm::AlarmId> alarms_not_in(const Monitor& other) const;
+  // Takes these alarms out: a `removed` event on event/alarm for each, and its retained
+  // alarm/<type>/<subject> state cleared (an empty retained message).
+  void remove_alarms(const std::vector<alarm::AlarmId>& ids, double wall_s, std::vector<wire::OutMessage>& out);
 
   // The topic filters to subscribe to: the inputs and the commands.
   std::vector<std::string> subscriptions() const;
