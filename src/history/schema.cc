@@ -84,6 +84,37 @@ CREATE TABLE trip_wheels (
 );
 ALTER TABLE baseline ADD COLUMN source TEXT NOT NULL DEFAULT 'command';
 )sql",
+      // 2 -> 3: an alarm transition is keyed by its event identity, (installation_id, run,
+      // event_id), not by the id alone: a new state directory counts from 1 again, and its
+      // events were dropped as duplicates of the old one's. SQLite cannot change a primary
+      // key in place: the table is rebuilt, the old rows keyed ('', 0, event_id).
+      R"sql(
+CREATE TABLE alarm_events_v3 (
+  installation_id TEXT NOT NULL DEFAULT '',
+  run INTEGER NOT NULL DEFAULT 0,
+  event_id INTEGER NOT NULL,
+  trip_id INTEGER REFERENCES trips(id) ON DELETE SET NULL,
+  t REAL NOT NULL,
+  type TEXT NOT NULL,
+  subject TEXT NOT NULL,
+  from_state TEXT,
+  to_state TEXT,
+  cause TEXT,
+  severity TEXT,
+  value REAL,
+  limit_value REAL,
+  unit TEXT,
+  message TEXT,
+  PRIMARY KEY (installation_id, run, event_id)
+);
+INSERT INTO alarm_events_v3 (installation_id, run, event_id, trip_id, t, type, subject, from_state, to_state, cause,
+                             severity, value, limit_value, unit, message)
+  SELECT '', 0, event_id, trip_id, t, type, subject, from_state, to_state, cause, severity, value, limit_value, unit,
+         message FROM alarm_events;
+DROP TABLE alarm_events;
+ALTER TABLE alarm_events_v3 RENAME TO alarm_events;
+CREATE INDEX alarm_events_t ON alarm_events(t);
+)sql",
   };
   return steps;
 }

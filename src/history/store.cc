@@ -61,22 +61,27 @@ AlarmEventRecord read_alarm(Statement& s) {
   a.limit = s.real(9);
   a.unit = s.text_or(10, "");
   a.message = s.text_or(11, "");
+  a.installation_id = s.text_or(12, "");
+  a.run = s.integer(13).value_or(0);
   return a;
 }
 
 constexpr const char* kAlarmColumns =
-    "event_id, t, type, subject, from_state, to_state, cause, severity, value, limit_value, unit, message";
+    "event_id, t, type, subject, from_state, to_state, cause, severity, value, limit_value, unit, message, "
+    "installation_id, run";
 
 bool insert_alarm(Statement& s, const AlarmEventRecord& a, std::optional<std::int64_t> trip_id) {
   s.bind_int(1, static_cast<std::int64_t>(a.event_id)).bind_int(2, trip_id).bind(3, std::optional<double>(a.t_s));
   s.bind(4, a.type).bind(5, a.subject).bind(6, a.from).bind(7, a.to).bind(8, a.cause).bind(9, a.severity);
   s.bind(10, a.value).bind(11, a.limit).bind(12, a.unit).bind(13, a.message);
+  s.bind(14, a.installation_id).bind_int(15, a.run);
   return s.run();
 }
 
 constexpr const char* kInsertAlarm =
     "INSERT OR IGNORE INTO alarm_events (event_id, trip_id, t, type, subject, from_state, to_state, cause, "
-    "severity, value, limit_value, unit, message) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13)";
+    "severity, value, limit_value, unit, message, installation_id, run) "
+    "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15)";
 
 }  // namespace
 

@@ -123,6 +123,8 @@ std::optional<AlarmEventRecord> parse_alarm_event(const std::string& payload, st
   }
   AlarmEventRecord a;
   a.event_id = id->get<std::uint64_t>();
+  a.installation_id = text(j, "installation_id").value_or("");
+  if (const auto run = j.find("run"); run != j.end() && run->is_number_unsigned()) a.run = run->get<std::int64_t>();
   a.t_s = *t;
   a.type = *text(j, "type");
   a.subject = *text(j, "subject");

@@ -58,7 +58,7 @@ inline TripRecord make_trip(int i, int ropes = 4, int drifting = 3) {
   a.severity = "warning";
   a.value = 8;
   a.limit = 7.5;
-  a.unit = "%";
+  a.unit = std::string("%");  // not = "%": GCC 12's false -Wrestrict again, as numbered()'s
   a.message = "test";
   r.alarms.push_back(a);
   return r;

@@ -67,7 +67,8 @@ TEST(TripRecorder, AggregatesWhatLiesInTheTripAndItsCruiseForSixRopes) {
   rec.on_message(msg(Kind::kAlarmEvent, "event/alarm",
                      {{"id", 7}, {"t", kT0 + 33}, {"type", "imbalance"}, {"subject", "rope-6"}, {"from", "normal"},
                       {"to", "unack_active"}, {"cause", "condition"}, {"severity", "warning"}, {"value", 8.0},
-                      {"limit", 7.5}, {"unit", "%"}, {"message", "b = 1.08"}}));
+                      {"limit", 7.5}, {"unit", "%"}, {"message", "b = 1.08"},
+                      {"installation_id", "0123456789abcdef0123456789abcdef"}, {"run", 4}}));
   rec.on_message(msg(Kind::kAlarmEvent, "event/alarm",
                      {{"id", 6}, {"t", kT0 - 100}, {"type", "sensor"}, {"subject", "winder-speed"}, {"from", "normal"},
                       {"to", "unack_active"}, {"cause", "condition"}, {"severity", "alarm"}, {"value", 1},
@@ -105,9 +106,13 @@ TEST(TripRecorder, AggregatesWhatLiesInTheTripAndItsCruiseForSixRopes) {
   EXPECT_NEAR(std::abs(*trip->harmonics[0].phase_deg), 180.0, 1e-9);
   ASSERT_EQ(trip->alarms.size(), 1u);
   EXPECT_EQ(trip->alarms[0].event_id, 7u);
+  EXPECT_EQ(trip->alarms[0].installation_id, "0123456789abcdef0123456789abcdef");  // its identity
+  EXPECT_EQ(trip->alarms[0].run, 4);
   EXPECT_TRUE(trip->alarms[0].raised());
   ASSERT_EQ(trip->alarms_before.size(), 1u);
   EXPECT_EQ(trip->alarms_before[0].subject, "winder-speed");
+  EXPECT_EQ(trip->alarms_before[0].installation_id, "");  // no origin (a replay's): "" and 0
+  EXPECT_EQ(trip->alarms_before[0].run, 0);
   EXPECT_FALSE(trip->clear_spacing_mm);
 
   // The next trip starts from nothing but what came after the first one's end (the 999 mm).

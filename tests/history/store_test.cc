@@ -73,6 +73,35 @@ TEST(Store, ATripComesBackAsWritten) {
   EXPECT_EQ(s->integrity_check(), "ok");
 }
 
+// A transition is kept once per event identity (installation_id, run, id): delivery is at
+// least once, so the same one again is dropped, but a new state directory (another
+// installation) counting from 1 again, or a run whose ids went back, is not a duplicate.
+TEST(Store, AlarmTransitionsAreKeyedByTheirEventIdentity) {
+  test::TempDir dir("history-store");
+  auto s = open_rw(dir.file("h.db"));
+  ASSERT_TRUE(s);
+  auto event = [](std::string installation, std::int64_t run, std::uint64_t id, double t) {
+    AlarmEventRecord a;
+    a.installation_id = std::move(installation);
+    a.run = run;
+    a.event_id = id;
+    a.t_s = t;
+    a.type = "imbalance";
+    a.subject = "rope-1";
+    return a;
+  };
+  const std::string a(32, 'a'), b(32, 'b');
+  ASSERT_TRUE(s->add_alarm_events({event(a, 1, 1, 100), event(a, 1, 2, 101)})) << s->error();
+  ASSERT_TRUE(s->add_alarm_events({event(a, 1, 2, 101), event(b, 1, 1, 200), event(a, 2, 1, 300)})) << s->error();
+  const auto all = s->alarm_events();
+  ASSERT_EQ(all.size(), 4u);
+  EXPECT_EQ(all[1].installation_id, a);
+  EXPECT_EQ(all[1].event_id, 2u);
+  EXPECT_EQ(all[2].installation_id, b);
+  EXPECT_EQ(all[2].event_id, 1u);
+  EXPECT_EQ(all[3].run, 2);
+}
+
 TEST(Store, UsesTheWalJournalAndFullSynchronousCommits) {
   test::TempDir dir("history-store");
   const std::string file = dir.file("h.db");
@@ -115,6 +144,8 @@ INSERT INTO trip_ropes VALUES (1, 1, 1.02, 1.0, 1.04, 132000, 1.47, 2.94, 6.5, 1
 INSERT INTO trip_ropes VALUES (1, 2, 0.98, 0.96, 1.0, 127000, 1.44, 2.88, 4.0, 20.0);
 INSERT INTO trip_harmonics VALUES (1, 'sheave-2', 2, 2.51, 60);
 INSERT INTO baseline VALUES (1, 1765650100, 'engineer');
+INSERT INTO alarm_events VALUES (17, 1, 1765650050, 'imbalance', 'rope-1', 'normal', 'unack_active', 'condition',
+  'warning', 8.1, 7.5, '%', 'b = 1.081');
 PRAGMA user_version = 1;
 )sql";
 
@@ -145,6 +176,14 @@ TEST(Store, AVersion1FileIsReadAndMigratedByThisVersion) {
     ASSERT_EQ(rw->baseline().size(), 1u);
     EXPECT_EQ(rw->baseline()[0].by, "engineer");
     EXPECT_EQ(rw->baseline()[0].source, "command");  // the default the migration gives old marks
+    // The old transition keeps its row, keyed ('', 0, 17): the file had no event identity.
+    const auto old_events = rw->alarm_events();
+    ASSERT_EQ(old_events.size(), 1u);
+    EXPECT_EQ(old_events[0].event_id, 17u);
+    EXPECT_EQ(old_events[0].installation_id, "");
+    EXPECT_EQ(old_events[0].run, 0);
+    EXPECT_EQ(old_events[0].message, "b = 1.081");
+    EXPECT_EQ(rw->trip(1)->alarms.size(), 1u);
     // New trips go in with the new columns.
     TripRecord n = make_trip(1);
     n.ropes[0].measured_max_mm = 42;
@@ -172,8 +211,8 @@ TEST(Store, BadFilesAreRefusedWithAMessageNamingTheFile) {
   ASSERT_TRUE(open_rw(newer));
   raw_sql(newer, "PRAGMA user_version = 7");
   for (OpenMode mode : {OpenMode::kReadWrite, OpenMode::kReadOnly})
-    EXPECT_EQ(open_error(newer, mode),
-              newer + ": history schema version 7 is newer than this program reads (1..2): use a newer catenaryd");
+    EXPECT_EQ(open_error(newer, mode), newer + ": history schema version 7 is newer than this program reads (1.." +
+                                           std::to_string(kSchemaVersion) + "): use a newer catenaryd");
 
   const std::string other = dir.file("other.db");
   raw_sql(other, "CREATE TABLE t (x)");

@@ -19,7 +19,7 @@
 namespace catenary::history {
 
 // The schema this code writes; it reads every version from 1 up to this one.
-inline constexpr int kSchemaVersion = 2;
+inline constexpr int kSchemaVersion = 3;
 
 enum class OpenMode { kReadWrite, kReadOnly };
 

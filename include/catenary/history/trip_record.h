@@ -49,6 +49,10 @@ struct HarmonicRecord {
 
 // One alarm transition (event/alarm).
 struct AlarmEventRecord {
+  // The event's identity, its deduplication key (docs/interface.md, "Event identity"):
+  // (installation_id, run, event_id). A replay's events have no origin: "" and 0.
+  std::string installation_id;
+  std::int64_t run = 0;
   std::uint64_t event_id = 0;
   double t_s = 0;
   std::string type, subject;         // the alarm: "<type>/<subject>"
