@@ -36,21 +36,24 @@ class Rng {
   double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
   // Standard normal by Box-Muller (both values used).
   double normal() {
-    if (spare_) {
-      const double v = *spare_;
-      spare_.reset();
-      return v;
+    if (has_spare_) {
+      has_spare_ = false;
+      return spare_;
     }
     const double u1 = 1.0 - uniform();  // (0, 1]
     const double u2 = uniform();
     const double r = std::sqrt(-2.0 * std::log(u1));
     spare_ = r * std::sin(2 * kPi * u2);
+    has_spare_ = true;
     return r * std::cos(2 * kPi * u2);
   }
 
  private:
   std::uint64_t state_;
-  std::optional<double> spare_;
+  // The second value of the last pair (a flag and a value, not std::optional: GCC 12 warns
+  // falsely that an optional's value may be used uninitialized once this is inlined).
+  bool has_spare_ = false;
+  double spare_ = 0;
 };
 
 // One independent stream per (seed, channel, purpose): adding a channel or a fault does not
