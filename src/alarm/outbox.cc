@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <charconv>
 #include <cstdio>
+#include <ctime>
 #include <optional>
 #include <vector>
 #include <fmt/format.h>
@@ -116,51 +117,129 @@ Outbox::~Outbox() {
   if (fd_ >= 0) ::close(fd_);
 }
 
-std::unique_ptr<Outbox> Outbox::open(const std::string& dir, std::string* error,
-                                     OutboxOptions options) {
-  if (!durable::ensure_directory(dir, error)) return nullptr;
+std::unique_ptr<Outbox> Outbox::open(const std::string& dir, OutboxOptions options) {
   std::unique_ptr<Outbox> box(new Outbox(dir, dir + "/" + kOutboxFileName, options));
-  std::string text, read_error;
-  const auto status = durable::read_file(box->file_, &text, &read_error);
-  if (status == durable::ReadStatus::kFailed) {
-    if (error) *error = read_error;
-    return nullptr;
+  std::lock_guard lock(box->mutex_);
+  std::string error;
+  const bool dir_ok = durable::ensure_directory(dir, &error);
+  // Read even when the directory cannot be made or written: an existing journal's pending
+  // messages are published all the same.
+  const bool read = box->read_journal(nullptr);
+  if (!dir_ok) {
+    box->fail(error);
+  } else if (read && !box->compact(&error)) {
+    // Start from a clean journal: the pending messages only, after the high-water mark. This
+    // also drops a torn tail so that new records never follow garbage.
+    box->fail(error);
   }
-  // Replay the journal; the first record that is incomplete or does not check ends it.
-  std::size_t pos = 0;
+  return box;
+}
+
+namespace {
+
+// "20261216T195500Z": a name part for the copies of a damaged journal, one per damage found.
+std::string utc_stamp() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y%m%dT%H%M%SZ", &tm);
+  return text;
+}
+
+// The next position after `pos` where a record that checks begins (a record begins a line),
+// or npos.
+std::size_t next_record(std::string_view text, std::size_t pos) {
+  for (std::size_t at = text.find('\n', pos); at != std::string_view::npos; at = text.find('\n', at + 1))
+    if (at + 1 < text.size() && parse_record(text, at + 1)) return at + 1;
+  return std::string_view::npos;
+}
+
+}  // namespace
+
+bool Outbox::read_journal(std::size_t* found) {
+  std::string text, error;
+  const auto status = durable::read_file(file_, &text, &error);
+  if (status == durable::ReadStatus::kFailed) {
+    journal_unread_ = true;
+    fail(error + " (the journal is left as it is and read again later)");
+    return false;
+  }
+  journal_unread_ = false;
+  // Replay the journal. A record that is incomplete or does not check is skipped up to the
+  // next record that checks: a damaged sector or a torn write inside the file must not throw
+  // away the valid records after it.
+  std::size_t pos = 0, added = 0;
+  std::vector<std::string> skipped;
   while (pos < text.size()) {
     const auto rec = parse_record(text, pos);
-    if (!rec) break;
+    if (!rec) {
+      const std::size_t next = next_record(text, pos);
+      if (next == std::string_view::npos) {
+        // A crash while appending leaves a torn last record: expected, and nothing
+        // acknowledged is lost (its add never returned kDurable).
+        skipped.push_back("ignored the last " + std::to_string(text.size() - pos) + " bytes from offset " +
+                          std::to_string(pos) + " (an incomplete or damaged record, e.g. from a crash while writing)");
+        break;
+      }
+      skipped.push_back("skipped " + std::to_string(next - pos) + " damaged bytes at offset " + std::to_string(pos) +
+                        " (a record that does not check; the records after them are kept)");
+      pos = next;
+      continue;
+    }
     pos += rec->bytes;
     switch (rec->kind) {
       case 'A':
-        box->pending_[rec->id] = rec->message;
-        box->max_id_ = std::max(box->max_id_, rec->id);
+        if (pending_.count(rec->id)) break;  // (retry) the same id issued again meanwhile: kept
+        pending_[rec->id] = rec->message;
+        max_id_ = std::max(max_id_, rec->id);
+        ++added;
         break;
       case 'D':
-        box->pending_.erase(rec->id);
+        if (pending_.erase(rec->id) && added > 0) --added;
         break;
       case 'H':
-        box->max_id_ = std::max(box->max_id_, rec->id);
+        max_id_ = std::max(max_id_, rec->id);
         break;
     }
   }
-  if (pos < text.size()) {
-    // A crash while appending leaves a torn last record: expected, and nothing acknowledged
-    // is lost (its add never returned true). Anything else there is kept aside for a person.
-    const std::string aside = box->file_ + ".damaged";
-    std::string msg = box->file_ + ": ignored the last " + std::to_string(text.size() - pos) +
-                      " bytes from offset " + std::to_string(pos) +
-                      " (an incomplete or damaged record, e.g. from a crash while writing)";
+  if (!skipped.empty()) {
+    // Kept for a person, with the time in its name: each damage found has its own copy.
+    std::string aside = file_ + ".damaged-" + utc_stamp();
+    for (int n = 2; ::access(aside.c_str(), F_OK) == 0; ++n) aside = file_ + ".damaged-" + utc_stamp() + "-" + std::to_string(n);
     std::string copy_error;
-    if (durable::replace_file(aside, text, &copy_error)) msg += "; the journal as found is kept in " + aside;
-    else msg += "; could not keep a copy: " + copy_error;
-    box->warnings_.push_back(msg);
+    const std::string kept = durable::replace_file(aside, text, &copy_error)
+                                 ? "; the journal as found is kept in " + aside
+                                 : "; could not keep a copy: " + copy_error;
+    for (const std::string& s : skipped) warnings_.push_back(file_ + ": " + s + kept);
   }
-  // Start from a clean journal: the pending messages only, after the high-water mark. This
-  // also drops a torn tail so that new records never follow garbage.
-  if (!box->compact(error)) return nullptr;
-  return box;
+  if (found) *found = added;
+  return true;
+}
+
+void Outbox::fail(std::string why) { problem_ = std::move(why); }
+
+std::optional<std::string> Outbox::problem() const {
+  std::lock_guard lock(mutex_);
+  return problem_;
+}
+
+bool Outbox::retry(std::size_t* found) {
+  std::lock_guard lock(mutex_);
+  if (found) *found = 0;
+  if (!problem_) return true;
+  std::string error;
+  if (!durable::ensure_directory(dir_, &error)) {
+    fail(error);
+    return false;
+  }
+  if (journal_unread_ && !read_journal(found)) return false;
+  if (!compact(&error)) {
+    fail(error);
+    return false;
+  }
+  problem_.reset();
+  return true;
 }
 
 bool Outbox::compact(std::string* error) {
@@ -202,32 +281,44 @@ bool Outbox::append(const std::string& record, bool sync, std::string* error) {
   return true;
 }
 
-bool Outbox::add(const OutboxMessage& message, std::string* error) {
+Added Outbox::add(const OutboxMessage& message, std::string* error) {
   std::lock_guard lock(mutex_);
   if (message.id == 0) {
     if (error) *error = "outbox: message id 0 is not allowed";
-    return false;
+    return Added::kRefused;
   }
   if (pending_.count(message.id)) {
     if (error) *error = "outbox: message " + std::to_string(message.id) + " is already pending";
-    return false;
+    return Added::kRefused;
   }
-  if (!append(add_record(message), true, error)) return false;
   pending_[message.id] = message;
   max_id_ = std::max(max_id_, message.id);
-  return true;
+  // Not durable: nothing is appended until retry() has rewritten the whole journal (a record
+  // after a missing one would not make the journal whole).
+  if (problem_) {
+    if (error) *error = *problem_;
+    return Added::kInMemory;
+  }
+  std::string why;
+  if (!append(add_record(message), true, &why)) {
+    fail(why);
+    if (error) *error = why;
+    return Added::kInMemory;
+  }
+  return Added::kDurable;
 }
 
 // A delivery record is not fsynced: if a crash loses it the message is published again,
-// which the at-least-once contract allows (receivers drop duplicates by id).
-bool Outbox::mark_delivered(std::uint64_t id, std::string* error) {
+// which the at-least-once contract allows (receivers drop duplicates).
+bool Outbox::mark_delivered(std::uint64_t id) {
   std::lock_guard lock(mutex_);
-  if (!pending_.count(id)) {
-    if (error) *error = "outbox: message " + std::to_string(id) + " is not pending";
-    return false;
+  if (!pending_.erase(id)) return false;
+  if (problem_) return true;  // retry() rewrites the journal without it
+  std::string why;
+  if (!append(done_record(id), false, &why)) {
+    fail(why);
+    return true;
   }
-  if (!append(done_record(id), false, error)) return false;
-  pending_.erase(id);
   ++delivered_records_;
   // A failed rewrite loses nothing (the journal as it is stays valid): it is retried at the
   // next delivery or start.

@@ -22,7 +22,7 @@ StateStore::LoadResult StateStore::load() const {
   switch (durable::read_file(file_, &text, &error)) {
     case durable::ReadStatus::kMissing: r.status = LoadStatus::kMissing; return r;
     case durable::ReadStatus::kFailed:
-      r.status = LoadStatus::kBad;
+      r.status = LoadStatus::kUnreadable;
       r.message = error;
       return r;
     case durable::ReadStatus::kOk: break;

@@ -20,7 +20,8 @@ add_library(catenary_daemon
   reload.cc
   signals.cc
   sparkplug_output.cc
-  status.cc)
+  status.cc
+  storage.cc)
 add_library(catenary::daemon ALIAS catenary_daemon)
 target_include_directories(catenary_daemon PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
 target_link_libraries(catenary_daemon

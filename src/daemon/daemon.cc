@@ -33,6 +33,8 @@ constexpr auto kPopTimeout = std::chrono::milliseconds(50);
 constexpr double kTickPeriodS = 0.1;
 constexpr double kStatusPeriodS = 5;
 constexpr std::size_t kMaxMessagesPerIteration = 1000;
+// daemon/storage: retries and the alarm's check (a failure raises it within this).
+constexpr double kStorageCheckPeriodS = 1;
 // A prediction busy for longer than this counts as a stuck pipeline: no watchdog pings. One
 // prediction of the paper's hoist takes seconds; this is generous.
 constexpr double kPredictorStuckS = 900;
@@ -62,25 +64,26 @@ bool Daemon::init(const std::string& config_file, std::string* error, int* exit_
   logger_ = make_logger(config_->log_level);
   *exit_code = kExitFailure;
 
-  // The state directory: alarm states and the outbox.
+  // The state directory: alarm states and the outbox. A directory or a disk that fails
+  // (ENOSPC, EIO, a read-only mount) does not stop the service: it runs with its outbox in
+  // memory and raises daemon/storage (docs/daemon.md, "When the disk fails").
   std::error_code ec;
   const fs::path dir(config_->state_dir);
   if (!fs::exists(dir, ec)) {
-    if (!fs::create_directories(dir, ec)) {
-      *error = config_->state_dir + ": cannot create the state directory: " + ec.message();
-      return false;
+    if (fs::create_directories(dir, ec)) {
+      fs::permissions(dir, fs::perms::owner_all, fs::perm_options::replace, ec);
+      logger_->info("created the state directory {}", config_->state_dir);
+    } else {
+      logger_->error("{}: cannot create the state directory: {}; running without durable state", config_->state_dir,
+                     ec.message());
     }
-    fs::permissions(dir, fs::perms::owner_all, fs::perm_options::replace, ec);
-    logger_->info("created the state directory {}", config_->state_dir);
   }
   store_ = std::make_unique<alarm::StateStore>(config_->state_dir);
   std::string why;
-  outbox_ = alarm::Outbox::open(config_->state_dir, &why);
-  if (!outbox_) {
-    *error = "cannot open the alarm outbox: " + why;
-    return false;
-  }
+  outbox_ = alarm::Outbox::open(config_->state_dir);
   for (const auto& w : outbox_->warnings()) logger_->warn("outbox: {}", w);
+  if (const auto p = outbox_->problem())
+    logger_->error("outbox: {}: alarm events are kept in memory until the journal can be written", *p);
   // Before anything is published: the (installation id, run) every event carries.
   auto installation = alarm::start_installation(config_->state_dir, error);
   if (!installation) return false;
@@ -94,36 +97,18 @@ bool Daemon::init(const std::string& config_file, std::string* error, int* exit_
   predictor_ = std::make_unique<service::BackgroundPredictor>();
   monitor_ = std::make_unique<service::Monitor>(config_->monitor, *predictor_);
 
-  const alarm::StateStore::LoadResult saved = store_->load();
-  switch (saved.status) {
-    case alarm::StateStore::LoadStatus::kLoaded: {
-      for (const auto& note : monitor_->restore_alarms(saved.snapshot)) logger_->warn("alarm state: {}", note);
-      logger_->info("restored {} alarm states from {}", saved.snapshot.alarms.size(), store_->file());
-      break;
-    }
-    case alarm::StateStore::LoadStatus::kMissing:
-      logger_->info("no saved alarm states in {}: starting with fresh states", store_->file());
-      break;
-    case alarm::StateStore::LoadStatus::kBad: {
-      const std::string bad = store_->file() + ".bad";
-      fs::rename(store_->file(), bad, ec);
-      logger_->error("THE SAVED ALARM STATES ARE UNUSABLE: {}", saved.message);
-      logger_->error("starting with fresh alarm states; the bad file is kept as {}{}", bad,
-                     ec ? " (could not rename it: " + ec.message() + ")" : "");
-      break;
-    }
-  }
+  restore_states();
   monitor_->reserve_event_ids_through(outbox_->max_id());
 
   // The trip history (docs/history.md), when configured: <state dir>/history.sqlite.
   if (config_->history.enabled) {
-    auto history = history::HistoryOutput::open(history_options(*config_), &why);
-    if (!history) {
-      *error = "cannot open the trip history: " + why;
+    const std::string bad = history_options(*config_).check();
+    if (!bad.empty()) {
+      *error = "cannot open the trip history: " + bad;
+      *exit_code = kExitUsage;
       return false;
     }
-    logger_->info("trip history in {}", config_->history.path);
-    outputs_.push_back(std::move(history));
+    open_history(wall_s());  // a disk that fails: retried (storage.cc)
   }
   if (outbox_->pending_count() > 0)
     logger_->info("{} alarm events from an earlier run are pending: published on connection",
@@ -207,11 +192,10 @@ void Daemon::on_delivered(int mid, bool ok, int reason) {
                    "published again on the next connection", id, reason);
     return;
   }
-  std::string why;
-  if (!outbox_->mark_delivered(id, &why) && !why.empty()) {
-    ++outbox_mark_failures_;
-    logger_->error("outbox: cannot record the delivery of event {}: {}", id, why);
-  }
+  // A delivery the journal cannot record leaves the outbox not durable: daemon/storage.
+  const bool was_durable = outbox_->durable();
+  outbox_->mark_delivered(id);
+  if (was_durable && !outbox_->durable()) ++outbox_mark_failures_;
 }
 
 void Daemon::publish_event(const std::string& topic, const std::string& payload, bool retain,
@@ -239,13 +223,17 @@ void Daemon::publish_plain(const OutMessage& m) {
   }
 }
 
+// A failure is retried by check_storage (and at the next change) and raises daemon/storage.
 void Daemon::save_state() {
   std::string why;
   if (store_->save(monitor_->alarm_snapshot(), &why)) {
     ++counters_.state_saves;
+    if (state_save_problem_) logger_->info("the alarm states are saved again in {}", store_->file());
+    state_save_problem_.reset();
   } else {
     ++counters_.state_save_failures;
-    logger_->error("cannot save the alarm states: {}", why);
+    if (state_save_problem_ != why) logger_->error("cannot save the alarm states: {}", why);
+    state_save_problem_ = why;
   }
 }
 
@@ -300,12 +288,24 @@ void Daemon::publish_natively(const std::vector<OutMessage>& out) {
     if (!out[i].durable()) continue;
     std::string why;
     logger_->info("alarm event {}: {}", *out[i].event_id, out[i].payload);
-    if (outbox_->add({*out[i].event_id, monitor_->topics().full(out[i].path), out[i].payload, out[i].retain()}, &why)) {
-      ++counters_.outbox_added;
-      durable[i] = true;
-    } else {
-      ++counters_.outbox_failures;
-      logger_->error("outbox: cannot store alarm event {} ({}); publishing it anyway", *out[i].event_id, why);
+    // Durable or kept in memory (the disk failed: daemon/storage), the event is tracked until
+    // the broker acknowledges it. Refused (an id already pending: a defect) it is published as
+    // a plain message.
+    switch (outbox_->add({*out[i].event_id, monitor_->topics().full(out[i].path), out[i].payload, out[i].retain()},
+                         &why)) {
+      case alarm::Added::kDurable:
+        ++counters_.outbox_added;
+        durable[i] = true;
+        break;
+      case alarm::Added::kInMemory:
+        ++counters_.outbox_failures;
+        durable[i] = true;
+        logger_->warn("outbox: alarm event {} kept in memory only ({})", *out[i].event_id, why);
+        break;
+      case alarm::Added::kRefused:
+        ++counters_.outbox_failures;
+        logger_->error("outbox: alarm event {} refused ({}); publishing it untracked", *out[i].event_id, why);
+        break;
     }
   }
   if (monitor_->take_alarms_changed()) save_state();
@@ -329,6 +329,12 @@ void Daemon::republish_after_connect() {
     wire::stamp_origin(m, origin_);
     publish_plain(m);
   }
+  const std::size_t again = republish_pending();
+  logger_->info("connected to {}:{}: published {} alarm states and {} pending alarm events",
+                client_options_.host, client_options_.port, states.size(), again);
+}
+
+std::size_t Daemon::republish_pending() {
   std::size_t again = 0;
   for (const alarm::OutboxMessage& m : outbox_->pending()) {
     {
@@ -340,11 +346,15 @@ void Daemon::republish_after_connect() {
     publish_event(m.topic, m.payload, m.retain, m.id);
     ++again;
   }
-  logger_->info("connected to {}:{}: published {} alarm states and {} pending alarm events",
-                client_options_.host, client_options_.port, states.size(), again);
+  return again;
 }
 
 void Daemon::periodic(double now_s) {
+  if (timers_.take(storage_timer_, now_s)) {
+    std::vector<OutMessage> out;
+    check_storage(now_s, out);
+    handle(out, now_s);
+  }
   if (timers_.take(status_timer_, now_s)) notify("STATUS=" + status_line());
   log_bad_input(now_s);
   // Watchdog: only when the network thread and the pipeline both moved since the last ping.
@@ -380,6 +390,7 @@ int Daemon::run() {
   if (sd_watchdog_enabled(0, &watchdog_usec_) <= 0) watchdog_usec_ = 0;
   tick_timer_ = timers_.add(kTickPeriodS, 0);
   status_timer_ = timers_.add(kStatusPeriodS, started_s_ + kStatusPeriodS);
+  storage_timer_ = timers_.add(kStorageCheckPeriodS, started_s_);  // at once: a disk that failed at start
   if (watchdog_usec_ > 0) {
     const double half_s = double(watchdog_usec_) / 2e6;
     watchdog_timer_ = timers_.add(half_s, started_s_ + half_s);

@@ -47,6 +47,7 @@ std::string Daemon::status_line() const {
   if (const auto refused = delivery_failures_.load()) o << "; events refused by the broker " << refused;
   if (const auto failed = outbox_mark_failures_.load() + counters_.outbox_failures + counters_.state_save_failures)
     o << "; STATE DIRECTORY WRITE FAILURES " << failed;
+  if (!outbox_->durable()) o << "; OUTBOX IN MEMORY ONLY";
   return o.str();
 }
 

@@ -16,10 +16,18 @@ OutboxMessage message(std::uint64_t id) {
 }
 
 std::unique_ptr<Outbox> open_ok(const std::string& dir) {
-  std::string error;
-  auto box = Outbox::open(dir, &error);
-  EXPECT_TRUE(box) << error;
+  auto box = Outbox::open(dir);
+  EXPECT_TRUE(box->durable()) << box->problem().value_or("");
   return box;
+}
+
+// The timestamped copies of a damaged journal in `dir`.
+std::vector<std::string> damaged_copies(const std::string& dir) {
+  std::vector<std::string> out;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    if (e.path().filename().string().rfind(std::string(kOutboxFileName) + ".damaged-", 0) == 0)
+      out.push_back(e.path().string());
+  return out;
 }
 
 std::vector<std::uint64_t> ids(const std::vector<OutboxMessage>& list) {
@@ -36,15 +44,15 @@ TEST(Outbox, PendingMessagesSurviveAReopenInIdOrder) {
     OutboxMessage retained = message(7);
     retained.retain = true;
     retained.payload = std::string("line\nbreak, NUL \0 and \xff", 24);  // binary-safe
-    ASSERT_TRUE(box->add(message(9), &error)) << error;
-    ASSERT_TRUE(box->add(retained, &error)) << error;
-    ASSERT_TRUE(box->add(message(8), &error)) << error;
+    ASSERT_EQ(box->add(message(9), &error), Added::kDurable) << error;
+    ASSERT_EQ(box->add(retained, &error), Added::kDurable) << error;
+    ASSERT_EQ(box->add(message(8), &error), Added::kDurable) << error;
     EXPECT_TRUE(box->mark_delivered(8));
     EXPECT_FALSE(box->mark_delivered(8));   // already delivered
     EXPECT_FALSE(box->mark_delivered(100)); // never added
-    EXPECT_FALSE(box->add(message(9), &error));
+    EXPECT_EQ(box->add(message(9), &error), Added::kRefused);
     EXPECT_EQ(error, "outbox: message 9 is already pending");
-    EXPECT_FALSE(box->add(message(0), &error));
+    EXPECT_EQ(box->add(message(0), &error), Added::kRefused);
   }  // no clean shutdown step: what add() returned true for is on disk
   auto box = open_ok(dir.path());
   EXPECT_TRUE(box->warnings().empty());
@@ -62,10 +70,10 @@ TEST(Outbox, ATornLastRecordIsIgnoredWithAWarning) {
   {
     auto box = open_ok(dir.path());
     std::string error;
-    ASSERT_TRUE(box->add(message(1), &error));
-    ASSERT_TRUE(box->add(message(2), &error));
+    ASSERT_EQ(box->add(message(1), &error), Added::kDurable);
+    ASSERT_EQ(box->add(message(2), &error), Added::kDurable);
     size_after_two = std::filesystem::file_size(box->file());
-    ASSERT_TRUE(box->add(message(3), &error));
+    ASSERT_EQ(box->add(message(3), &error), Added::kDurable);
   }
   const auto file = dir.file(kOutboxFileName);
   const auto full = std::filesystem::file_size(file);
@@ -83,7 +91,7 @@ TEST(Outbox, ATornLastRecordIsIgnoredWithAWarning) {
         << box->warnings()[0];
     // The journal is usable again: a new record does not follow the garbage.
     std::string error;
-    ASSERT_TRUE(box->add(message(4), &error)) << error;
+    ASSERT_EQ(box->add(message(4), &error), Added::kDurable) << error;
     box.reset();
     box = open_ok(copy_dir.path());
     EXPECT_EQ(ids(box->pending()), (std::vector<std::uint64_t>{1, 2, 4}));
@@ -96,7 +104,7 @@ TEST(Outbox, AGarbledRecordIsNotTakenForAMessage) {
   {
     auto box = open_ok(dir.path());
     std::string error;
-    ASSERT_TRUE(box->add(message(1), &error));
+    ASSERT_EQ(box->add(message(1), &error), Added::kDurable);
   }
   const auto file = dir.file(kOutboxFileName);
   std::fstream f(file, std::ios::in | std::ios::out | std::ios::binary);
@@ -106,7 +114,7 @@ TEST(Outbox, AGarbledRecordIsNotTakenForAMessage) {
   auto box = open_ok(dir.path());
   EXPECT_TRUE(box->pending().empty());
   ASSERT_EQ(box->warnings().size(), 1u);
-  EXPECT_TRUE(std::filesystem::exists(dir.file(std::string(kOutboxFileName) + ".damaged")));
+  EXPECT_EQ(damaged_copies(dir.path()).size(), 1u);
 }
 
 TEST(Outbox, ManyMessagesAndCompactionKeepOnlyThePending) {
@@ -116,9 +124,9 @@ TEST(Outbox, ManyMessagesAndCompactionKeepOnlyThePending) {
   const std::uint64_t n = 400;
   {
     std::string error;
-    auto box = Outbox::open(dir.path(), &error, options);
-    ASSERT_TRUE(box) << error;
-    for (std::uint64_t id = 1; id <= n; ++id) ASSERT_TRUE(box->add(message(id), &error));
+    auto box = Outbox::open(dir.path(), options);
+    ASSERT_TRUE(box->durable()) << box->problem().value_or("");
+    for (std::uint64_t id = 1; id <= n; ++id) ASSERT_EQ(box->add(message(id), &error), Added::kDurable);
     const auto all_bytes = box->journal_bytes();
     for (std::uint64_t id = 1; id <= n; id += 2) ASSERT_TRUE(box->mark_delivered(id));
     EXPECT_EQ(box->pending_count(), n / 2);
@@ -147,8 +155,8 @@ TEST(Outbox, CompactsWhenAllAreDelivered) {
   auto box = open_ok(dir.path());
   const auto empty_bytes = box->journal_bytes();
   std::string error;
-  ASSERT_TRUE(box->add(message(5), &error));
-  ASSERT_TRUE(box->add(message(6), &error));
+  ASSERT_EQ(box->add(message(5), &error), Added::kDurable);
+  ASSERT_EQ(box->add(message(6), &error), Added::kDurable);
   EXPECT_GT(box->journal_bytes(), empty_bytes);
   ASSERT_TRUE(box->mark_delivered(5));
   EXPECT_GT(box->journal_bytes(), empty_bytes);
@@ -157,12 +165,100 @@ TEST(Outbox, CompactsWhenAllAreDelivered) {
   EXPECT_LE(box->journal_bytes(), empty_bytes + 1);  // "H 6 ..." vs "H 0 ..."
 }
 
-TEST(Outbox, OpenFailsWithAMessageWhenTheDirectoryCannotBeMade) {
+TEST(Outbox, ADirectoryThatCannotBeMadeGivesAnOutboxInMemoryThatSaysWhy) {
   test::TempDir dir{"catenary-alarm"};
   std::ofstream(dir.file("file")) << "x";
+  auto box = Outbox::open(dir.file("file"));
+  ASSERT_FALSE(box->durable());
+  EXPECT_NE(box->problem()->find("not a directory"), std::string::npos) << *box->problem();
   std::string error;
-  EXPECT_FALSE(Outbox::open(dir.file("file"), &error));
+  EXPECT_EQ(box->add(message(1), &error), Added::kInMemory);
   EXPECT_NE(error.find("not a directory"), std::string::npos) << error;
+  EXPECT_EQ(ids(box->pending()), (std::vector<std::uint64_t>{1}));
+  EXPECT_FALSE(box->retry());
+  // The directory becomes possible: retry() writes the journal with the message in it.
+  std::filesystem::remove(dir.file("file"));
+  EXPECT_TRUE(box->retry());
+  EXPECT_TRUE(box->durable());
+  EXPECT_EQ(ids(open_ok(dir.file("file"))->pending()), (std::vector<std::uint64_t>{1}));
+}
+
+// A damaged record inside the journal (a bad sector, a garbled write) costs that record only:
+// the records after it are read, and the journal as found is kept with the time in its name.
+TEST(Outbox, ADamagedRecordInsideTheJournalIsSkippedAndTheRecordsAfterItAreKept) {
+  test::TempDir dir{"catenary-alarm"};
+  std::uintmax_t after_one = 0, after_two = 0;
+  {
+    auto box = open_ok(dir.path());
+    std::string error;
+    ASSERT_EQ(box->add(message(1), &error), Added::kDurable);
+    after_one = std::filesystem::file_size(box->file());
+    ASSERT_EQ(box->add(message(2), &error), Added::kDurable);
+    after_two = std::filesystem::file_size(box->file());
+    ASSERT_EQ(box->add(message(3), &error), Added::kDurable);
+    ASSERT_EQ(box->add(message(4), &error), Added::kDurable);
+    ASSERT_TRUE(box->mark_delivered(4));
+  }
+  const auto file = dir.file(kOutboxFileName);
+  // Garble a byte in the middle of record 2's header, then one in its body: each time 1, 3
+  // come back (4 was delivered after the damage: its delivery record is read too).
+  for (const std::uintmax_t at : {after_one + 2, (after_one + after_two) / 2 + 10}) {
+    test::TempDir copy_dir("catenary-alarm-garbled-" + std::to_string(at));
+    std::filesystem::copy_file(file, copy_dir.file(kOutboxFileName));
+    {
+      std::fstream f(copy_dir.file(kOutboxFileName), std::ios::in | std::ios::out | std::ios::binary);
+      f.seekp(static_cast<std::streamoff>(at));
+      f.put('#');
+    }
+    auto box = open_ok(copy_dir.path());
+    EXPECT_EQ(ids(box->pending()), (std::vector<std::uint64_t>{1, 3})) << "garbled at " << at;
+    ASSERT_EQ(box->warnings().size(), 1u);
+    EXPECT_NE(box->warnings()[0].find("damaged bytes at offset " + std::to_string(after_one)), std::string::npos)
+        << box->warnings()[0];
+    EXPECT_NE(box->warnings()[0].find("the records after them are kept"), std::string::npos);
+    const auto copies = damaged_copies(copy_dir.path());
+    ASSERT_EQ(copies.size(), 1u);
+    EXPECT_EQ(std::filesystem::file_size(copies[0]), std::filesystem::file_size(file));
+    // The journal was rewritten clean: the next open finds nothing wrong, and a second damage
+    // gets a copy of its own.
+    box.reset();
+    EXPECT_TRUE(open_ok(copy_dir.path())->warnings().empty());
+    EXPECT_EQ(damaged_copies(copy_dir.path()).size(), 1u);
+  }
+}
+
+TEST(Outbox, AJournalThatCannotBeReadIsLeftAsItIsAndReadByARetry) {
+  test::TempDir dir{"catenary-alarm"};
+  {
+    auto box = open_ok(dir.path());
+    std::string error;
+    ASSERT_EQ(box->add(message(1), &error), Added::kDurable);
+    ASSERT_EQ(box->add(message(2), &error), Added::kDurable);
+  }
+  const auto file = dir.file(kOutboxFileName);
+  const std::string kept = dir.file("journal-kept");
+  std::filesystem::rename(file, kept);
+  std::filesystem::create_directory(file);  // read(2) fails with EISDIR: not corruption
+  auto box = Outbox::open(dir.path());
+  ASSERT_FALSE(box->durable());
+  EXPECT_NE(box->problem()->find("cannot read"), std::string::npos) << *box->problem();
+  EXPECT_TRUE(box->warnings().empty());
+  std::string error;
+  EXPECT_EQ(box->add(message(3), &error), Added::kInMemory);
+  EXPECT_TRUE(box->mark_delivered(3));
+  EXPECT_EQ(box->add(message(4), &error), Added::kInMemory);
+  std::size_t found = 9;
+  EXPECT_FALSE(box->retry(&found));
+  EXPECT_EQ(found, 0u);
+  // The journal is readable again: its messages join the one still pending.
+  std::filesystem::remove(file);
+  std::filesystem::rename(kept, file);
+  EXPECT_TRUE(box->retry(&found));
+  EXPECT_EQ(found, 2u);
+  EXPECT_EQ(ids(box->pending()), (std::vector<std::uint64_t>{1, 2, 4}));
+  EXPECT_EQ(box->max_id(), 4u);
+  box.reset();
+  EXPECT_EQ(ids(open_ok(dir.path())->pending()), (std::vector<std::uint64_t>{1, 2, 4}));
 }
 
 }  // namespace

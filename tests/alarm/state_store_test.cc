@@ -91,6 +91,17 @@ TEST(StateStore, CorruptFilesGiveAMessageNamingTheFileAndTheProblem) {
   EXPECT_NE(r.message.find("expected an object"), std::string::npos) << r.message;
 }
 
+// A read that fails is not corruption: the daemon then keeps the file aside instead of
+// calling it bad (docs/daemon.md, "When the disk fails").
+TEST(StateStore, AFileThatCannotBeReadIsUnreadableNotBad) {
+  test::TempDir dir{"catenary-alarm"};
+  const StateStore store(dir.path());
+  std::filesystem::create_directory(store.file());  // read(2) fails with EISDIR
+  const auto r = store.load();
+  EXPECT_EQ(r.status, StateStore::LoadStatus::kUnreadable);
+  EXPECT_EQ(r.message.rfind("cannot read " + store.file() + ": ", 0), 0u) << r.message;
+}
+
 TEST(StateStore, SaveFailsCleanlyWhenTheDirectoryIsMissing) {
   test::TempDir dir{"catenary-alarm"};
   const StateStore store(dir.path() + "/absent");

@@ -406,14 +406,14 @@ TEST_F(DaemonTest, EventsRaisedWhileTheBrokerIsDownArriveAfterItReturnsEvenAcros
   {
     TestObserver states(broker.port(), "states-" + prefix_.substr(5));
     ASSERT_TRUE(states.subscribe(prefix_ + "/alarm/#", 1));
-    // The paper's hoist: 42 alarms. A state restored from before the kill, or not yet
+    // The paper's hoist: 43 alarms. A state restored from before the kill, or not yet
     // evaluated by the second run (its start-up grace), carries no transition yet: wait until
     // the second run's own sensor alarms (one transition per required channel at least) show.
     ASSERT_TRUE(eventually([&] {
       max_id = 0;
       const auto all = states.received();
       for (const auto& m : all) max_id = std::max(max_id, parse(m.payload).value("event_id", std::uint64_t{0}));
-      return all.size() >= 42 && max_id >= 10;
+      return all.size() >= 43 && max_id >= 10;
     }, kWait)) << states.received().size() << " states, largest event id " << max_id;
   }
   std::set<std::uint64_t> ids;

@@ -16,3 +16,15 @@ target_compile_definitions(faults_tests PRIVATE
   CATENARYD_BINARY="$<TARGET_FILE:catenaryd>"
   CATENARY_SYNTH_BINARY="$<TARGET_FILE:catenary-synth>")
 add_dependencies(faults_tests catenaryd catenary-synth)
+
+# The disk failing under the daemon (full, EIO, fsync), through an LD_PRELOAD library: an
+# executable of its own, left out of the sanitizer builds (tools/sanitize), whose runtimes
+# define the same libc functions in the program.
+catenary_test(storage_faults_tests
+  SOURCES storage_faults_test.cc
+  LIBS catenary_test_broker catenary::alarm_store PkgConfig::MOSQ nlohmann_json::nlohmann_json)
+target_include_directories(storage_faults_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(storage_faults_tests PRIVATE
+  CATENARYD_BINARY="$<TARGET_FILE:catenaryd>"
+  CATENARY_FAULT_PRELOAD="$<TARGET_FILE:catenary_fault_preload>")
+add_dependencies(storage_faults_tests catenaryd catenary_fault_preload)

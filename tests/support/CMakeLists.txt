@@ -21,3 +21,10 @@ target_link_libraries(catenary_test_broker
   PUBLIC catenary_test_support
   PRIVATE PkgConfig::MOSQ catenary_warnings)
 target_compile_features(catenary_test_broker PUBLIC cxx_std_20)
+
+# The storage fault tests' LD_PRELOAD library (fault_preload.cc): file system calls fail on
+# chosen paths. A module, never linked into a program; without the project's warnings (it
+# defines libc's functions, with their C signatures).
+add_library(catenary_fault_preload MODULE fault_preload.cc)
+target_link_libraries(catenary_fault_preload PRIVATE ${CMAKE_DL_LIBS})
+set_target_properties(catenary_fault_preload PROPERTIES UNITY_BUILD OFF PREFIX "")

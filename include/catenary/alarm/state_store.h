@@ -23,8 +23,10 @@ class StateStore {
 
   enum class LoadStatus {
     kLoaded,
-    kMissing,  // no file yet (first start): not an error
-    kBad,      // unreadable or corrupt: `message` names the file and what is wrong
+    kMissing,     // no file yet (first start): not an error
+    kUnreadable,  // the file is there but reading it failed (EIO, EACCES): not corruption, maybe
+                  // transient; `message` names the file and the system error
+    kBad,         // corrupt (not the JSON of a state): `message` names the file and what is wrong
   };
   struct LoadResult {
     LoadStatus status = LoadStatus::kMissing;

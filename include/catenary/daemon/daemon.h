@@ -9,6 +9,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -19,6 +20,7 @@
 #include "catenary/daemon/sparkplug_output.h"
 #include "catenary/daemon/timer_set.h"
 #include "catenary/daemon/watchdog.h"
+#include "catenary/history/history_output.h"
 #include "catenary/ingest/rejection.h"
 #include "catenary/mqtt/client.h"
 #include "catenary/service/monitor.h"
@@ -96,6 +98,12 @@ class Daemon {
   void publish_plain(const wire::OutMessage& m);
   void on_delivered(int mid, bool ok, int reason);
   void save_state();
+  std::size_t republish_pending();       // the outbox's pending events not in flight: how many
+  // storage.cc: the saved states at start, the history (re)opened, daemon/storage.
+  void restore_states();
+  void open_history(double now_s);
+  std::vector<std::string> storage_problems() const;
+  void check_storage(double now_s, std::vector<wire::OutMessage>& out);
   void reload();                         // reload.cc
   void periodic(double now_s);
   std::string status_line() const;       // status.cc
@@ -119,6 +127,7 @@ class Daemon {
   // are given each batch.
   std::vector<std::unique_ptr<service::Output>> outputs_;
   SparkplugOutput* sparkplug_ = nullptr;  // in outputs_ when the sparkplug section asks for it
+  history::HistoryOutput* history_ = nullptr;  // in outputs_ once the history is open
   // Channels read from Sparkplug gateways (sparkplug section, channels with a "sparkplug"
   // source), on the main connection; null when there are none.
   std::unique_ptr<sparkplug::GatewayInput> gateway_;
@@ -148,7 +157,16 @@ class Daemon {
   // The main loop's periodic work (wall clock s).
   double started_s_ = 0;
   TimerSet timers_;
-  std::size_t tick_timer_ = 0, status_timer_ = 0, summary_timer_ = 0, watchdog_timer_ = 0;
+  std::size_t tick_timer_ = 0, status_timer_ = 0, summary_timer_ = 0, watchdog_timer_ = 0, storage_timer_ = 0;
+  // What the state directory could not do (storage.cc): each a problem of daemon/storage
+  // until it works again.
+  std::optional<std::string> state_save_problem_;   // the last save of the alarm states failed
+  std::optional<std::string> state_load_problem_;   // the saved states could not be read at start
+  std::optional<std::string> history_problem_;      // the history is configured but not open
+  std::optional<std::string> history_write_problem_;  // the last trip could not be written
+  history::HistoryCounters history_counters_;       // at the last check
+  double history_retry_s_ = 0;
+  std::string storage_logged_;                      // the problems last logged
   std::uint64_t watchdog_usec_ = 0;
   std::unique_ptr<WatchdogGuard> watchdog_;
   // The bad-input summary: what was counted at the last summary line.
