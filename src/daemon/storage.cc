@@ -23,8 +23,9 @@ namespace fs = std::filesystem;
 // times, kStateReadPauseS apart, before starting without the saved states.
 constexpr int kStateReadAttempts = 3;
 constexpr double kStateReadPauseS = 0.3;
-// A history that cannot be opened is tried again this often (an open costs a schema check).
-constexpr double kHistoryRetryS = 30;
+// A history that cannot be opened is tried again this often (an open costs a schema check:
+// milliseconds).
+constexpr double kHistoryRetryS = 5;
 
 std::string utc_stamp() {
   const std::time_t now = std::time(nullptr);

@@ -45,10 +45,13 @@ class StorageFaultTest : public ::testing::Test {
     return std::make_unique<DaemonProcess>(
         std::vector<std::string>{"--config", write_config(daemon_config(port, prefix_, state_))}, dir_.file(log));
   }
-  // catenaryd with the fault library.
+  // catenaryd with the fault library, on the paper's hoist or on the configuration `config_file`.
   std::unique_ptr<ChildProcess> start_faulty_daemon(int port, const std::string& log) {
+    return start_faulty_daemon(write_config(daemon_config(port, prefix_, state_)), log);
+  }
+  std::unique_ptr<ChildProcess> start_faulty_daemon(const std::string& config_file, const std::string& log) {
     return std::make_unique<ChildProcess>(
-        command_line(kDaemon, {"--config", write_config(daemon_config(port, prefix_, state_))}), dir_.file(log),
+        command_line(kDaemon, {"--config", config_file}), dir_.file(log),
         std::vector<std::string>{std::string("LD_PRELOAD=") + CATENARY_FAULT_PRELOAD, "CATENARY_FAULT_CONTROL=" + control_});
   }
   // The retained daemon/storage state, once `active` is as asked (or the last seen).
@@ -82,12 +85,16 @@ TEST_F(StorageFaultTest, AFullDiskAtStartRunsOnTheExistingJournalAndRaisesDaemon
   Scada scada(broker.port(), prefix_);
   ASSERT_TRUE(scada.connect());
   faults(full_disk());
-  auto d = start_faulty_daemon(broker.port(), "daemon.log");
+  json config = daemon_config(broker.port(), prefix_, state_);
+  config["history"] = {{"enabled", true}};  // <state_dir>/history.sqlite, which cannot be made
+  write_config(config);
+  auto d = start_faulty_daemon(dir_.file("catenaryd.json"), "daemon.log");
   ASSERT_TRUE(d->log_contains("connected as", kWait)) << d->log();
 
   const json raised = storage_state(broker.port(), true);
   ASSERT_TRUE(raised.value("active", false)) << raised.dump() << "\n" << d->log();
   EXPECT_NE(raised.value("message", "").find("No space left on device"), std::string::npos) << raised.dump();
+  EXPECT_NE(raised.value("message", "").find("trip history"), std::string::npos) << raised.dump();
   // The pending event of the earlier run and this run's events reach the subscriber:
   // daemon/storage and the sensor alarms of the ten streams the paper's hoist requires
   // (sheaves 1-4 and drum deflection, cylinders 1-4, winder speed), never received here.
@@ -96,10 +103,12 @@ TEST_F(StorageFaultTest, AFullDiskAtStartRunsOnTheExistingJournalAndRaisesDaemon
   EXPECT_TRUE(d->running());
 
   // The disk has room again: within the storage check (1 s) the journal and the states are
-  // written and the alarm clears.
+  // written, within the history's retry (5 s) the history is opened, and the alarm clears.
   faults({});
-  const json cleared = storage_state(broker.port(), false);
+  const json cleared = storage_state(broker.port(), false, 10s);
   EXPECT_FALSE(cleared.value("active", true)) << cleared.dump() << "\n" << d->log();
+  EXPECT_TRUE(d->log_contains("the trip history is open again", 1s)) << d->log();
+  EXPECT_TRUE(std::filesystem::exists(state_ + "/history.sqlite"));
   EXPECT_TRUE(std::filesystem::exists(state_ + "/alarms.json"));
   EXPECT_TRUE(std::filesystem::exists(state_ + "/" + alarm::kOutboxFileName));
   std::this_thread::sleep_for(500ms);
