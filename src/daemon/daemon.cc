@@ -79,7 +79,6 @@ bool Daemon::init(const std::string& config_file, std::string* error, int* exit_
     }
   }
   store_ = std::make_unique<alarm::StateStore>(config_->state_dir);
-  std::string why;
   outbox_ = alarm::Outbox::open(config_->state_dir);
   for (const auto& w : outbox_->warnings()) logger_->warn("outbox: {}", w);
   if (const auto p = outbox_->problem())
@@ -283,7 +282,7 @@ void Daemon::publish_natively(const std::vector<OutMessage>& out) {
     if (monitor_->take_alarms_changed()) save_state();
     return;
   }
-  std::vector<bool> durable(out.size(), false);
+  std::vector<bool> tracked(out.size(), false);  // through the outbox
   for (std::size_t i = 0; i < out.size(); ++i) {
     if (!out[i].durable()) continue;
     std::string why;
@@ -295,11 +294,11 @@ void Daemon::publish_natively(const std::vector<OutMessage>& out) {
                          &why)) {
       case alarm::Added::kDurable:
         ++counters_.outbox_added;
-        durable[i] = true;
+        tracked[i] = true;
         break;
       case alarm::Added::kInMemory:
         ++counters_.outbox_failures;
-        durable[i] = true;
+        tracked[i] = true;
         logger_->warn("outbox: alarm event {} kept in memory only ({})", *out[i].event_id, why);
         break;
       case alarm::Added::kRefused:
@@ -310,7 +309,7 @@ void Daemon::publish_natively(const std::vector<OutMessage>& out) {
   }
   if (monitor_->take_alarms_changed()) save_state();
   for (std::size_t i = 0; i < out.size(); ++i) {
-    if (durable[i]) {
+    if (tracked[i]) {
       publish_event(monitor_->topics().full(out[i].path), out[i].payload, out[i].retain(), *out[i].event_id);
     } else {
       publish_plain(out[i]);
