@@ -3,6 +3,7 @@ add_library(catenary_alarm
   alarm_engine.cc
   alarm_id.cc
   alarm_rule.cc
+  time_shift.cc
   names.cc)
 add_library(catenary::alarm ALIAS catenary_alarm)
 target_include_directories(catenary_alarm PUBLIC

@@ -12,6 +12,13 @@ target_include_directories(catenary_broker_options PUBLIC $<BUILD_INTERFACE:${PR
 target_link_libraries(catenary_broker_options PUBLIC catenary::config catenary::mqtt PRIVATE catenary_warnings)
 target_compile_definitions(catenary_broker_options PRIVATE CATENARY_VERSION="${CATENARY_VERSION}")
 
+# Service time and the wall clock's steps (service_clock.h): pure, the readings are arguments.
+add_library(catenary_service_clock service_clock.cc)
+add_library(catenary::service_clock ALIAS catenary_service_clock)
+target_include_directories(catenary_service_clock PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
+target_link_libraries(catenary_service_clock PRIVATE catenary_warnings)
+target_compile_features(catenary_service_clock PUBLIC cxx_std_20)
+
 add_library(catenary_daemon
   daemon.cc
   gateway_feed.cc
@@ -24,7 +31,7 @@ add_library(catenary_daemon
 add_library(catenary::daemon ALIAS catenary_daemon)
 target_include_directories(catenary_daemon PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
 target_link_libraries(catenary_daemon
-  PUBLIC catenary::service catenary::config catenary::history catenary::broker_options catenary::mqtt catenary::alarm_store
+  PUBLIC catenary::service catenary::service_clock catenary::config catenary::history catenary::broker_options catenary::mqtt catenary::alarm_store
          catenary::sparkplug
          spdlog::spdlog Threads::Threads
   PRIVATE PkgConfig::SYSTEMD catenary_warnings)

@@ -3,6 +3,7 @@
 #include <systemd/sd-daemon.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <system_error>
 #include <thread>
@@ -16,6 +17,7 @@
 #include "catenary/daemon/journal_log.h"
 #include "catenary/daemon/signals.h"
 #include "catenary/alarm/installation.h"
+#include "catenary/alarm/time_shift.h"
 
 #ifndef CATENARY_VERSION
 #define CATENARY_VERSION "unknown"
@@ -28,7 +30,7 @@ namespace {
 namespace fs = std::filesystem;
 using wire::OutMessage;
 
-// Main-loop timing (wall clock).
+// Main-loop timing (service time: monotonic).
 constexpr auto kPopTimeout = std::chrono::milliseconds(50);
 constexpr double kTickPeriodS = 0.1;
 constexpr double kStatusPeriodS = 5;
@@ -43,8 +45,10 @@ void notify(const std::string& text) { sd_notify(0, text.c_str()); }
 }  // namespace
 
 std::unique_ptr<Daemon> Daemon::create(const std::string& config_file, std::string* error,
-                                       int* exit_code) {
+                                       int* exit_code, ClockSource clock) {
   std::unique_ptr<Daemon> d(new Daemon());
+  d->clock_source_ = clock ? std::move(clock) : ClockSource(read_system_clocks);
+  d->clock_.emplace(d->clock_source_());
   if (!d->init(config_file, error, exit_code)) return nullptr;
   return d;
 }
@@ -97,7 +101,17 @@ bool Daemon::init(const std::string& config_file, std::string* error, int* exit_
   const alarm::StateStore::LoadResult saved = store_->load();
   switch (saved.status) {
     case alarm::StateStore::LoadStatus::kLoaded: {
-      for (const auto& note : monitor_->restore_alarms(saved.snapshot)) logger_->warn("alarm state: {}", note);
+      // Saved later than now: the clock stepped back while the service was down. Taken as if
+      // the states were saved now, so that no alarm waits for its saved time to come again
+      // (delays and shelves resume with what was left of them).
+      alarm::EngineSnapshot snapshot = saved.snapshot;
+      const double now = wall_of(service_now_s());
+      if (const auto latest = alarm::latest_time_s(snapshot); latest && *latest - now > kClockStepThresholdS) {
+        logger_->warn("the saved alarm states are {:.3f} s ahead of the clock (it stepped back while the service "
+                      "was down): their times are moved back by that much", *latest - now);
+        snapshot = alarm::shifted(std::move(snapshot), now - *latest);
+      }
+      for (const auto& note : monitor_->restore_alarms(snapshot)) logger_->warn("alarm state: {}", note);
       logger_->info("restored {} alarm states from {}", saved.snapshot.alarms.size(), store_->file());
       break;
     }
@@ -135,7 +149,7 @@ bool Daemon::init(const std::string& config_file, std::string* error, int* exit_
   if (gateway_) logger_->info("{} channels read from Sparkplug gateways", config_->sparkplug.channels.size());
   client_options_ = client_options(config_->broker);
   if (!complete_client_options(client_options_, config_->broker, monitor_->topics().full(wire::kStatusPath),
-                               subscriptions, wall_s(), error, monitor_->topics().command_filter()))
+                               subscriptions, wall_of(service_now_s()), error, monitor_->topics().command_filter()))
     return false;
   json::Problems problems;
   if (!check_client_options(client_options_, problems)) {
@@ -160,7 +174,7 @@ bool Daemon::init(const std::string& config_file, std::string* error, int* exit_
 
 bool Daemon::make_client(std::string* error) {
   mqtt::Options o = client_options_;
-  o.online_payload = wire::with_origin(online_status_payload(wall_s()), origin_);
+  o.online_payload = wire::with_origin(online_status_payload(wall_of(service_now_s())), origin_);
   mqtt::Handlers h;
   h.on_connected = [this](bool) { connected_event_ = true; };
   h.on_disconnected = [this](int) { disconnected_event_ = true; };
@@ -190,9 +204,9 @@ void Daemon::take_subacks(std::vector<OutMessage>& out) {
                                   "acks and shelves cannot reach the service; grant it read access to that filter",
                                   filter, r.reason_code, r.reason_code == 0x87 ? ", not authorized" : "");
     if (!r.granted()) logger_->error("{}", detail);
-    monitor_->report_daemon_condition("commands", !r.granted(), detail, wall_s(), out);
+    monitor_->report_daemon_condition("commands", !r.granted(), detail, service_now_s(), out);
   }
-  handle(out, wall_s());
+  handle(out, service_now_s());
 }
 
 void Daemon::on_delivered(int mid, bool ok, int reason) {
@@ -257,7 +271,8 @@ void Daemon::handle(std::vector<OutMessage>& out, double now_s) {
   for (OutMessage& m : out) wire::stamp_origin(m, origin_);
   publish_natively(out);
   std::vector<OutMessage> more;
-  for (const auto& o : outputs_) o->consume(out, now_s, more);
+  const double wall = wall_of(now_s);  // the outputs show and stamp wall time
+  for (const auto& o : outputs_) o->consume(out, wall, more);
   out.clear();
   if (more.empty()) return;
   // The pipeline reads some answers back (the forecast's warnings): published with them.
@@ -267,7 +282,7 @@ void Daemon::handle(std::vector<OutMessage>& out, double now_s) {
   for (OutMessage& m : more) wire::stamp_origin(m, origin_);
   publish_natively(more);
   std::vector<OutMessage> again;
-  for (const auto& o : outputs_) o->consume(more, now_s, again);
+  for (const auto& o : outputs_) o->consume(more, wall, again);
   if (!again.empty()) logger_->error("{} messages answered to answers of outputs: dropped", again.size());
 }
 
@@ -276,7 +291,7 @@ bool Daemon::output_command(std::string_view topic, std::string_view payload, do
   const auto name = monitor_->topics().command_name(topic);
   if (!name) return false;
   for (const auto& o : outputs_)
-    if (o->command(*name, payload, now_s, out)) return true;
+    if (o->command(*name, payload, wall_of(now_s), out)) return true;
   return false;
 }
 
@@ -344,6 +359,17 @@ void Daemon::republish_after_connect() {
                 client_options_.host, client_options_.port, states.size(), again);
 }
 
+double Daemon::service_now_s() {
+  if (const auto step = clock_->observe(clock_source_())) {
+    ++counters_.clock_steps;
+    logger_->warn("the wall clock stepped {} by {:.3f} s: published and saved times follow it; delays, shelves "
+                  "and timers keep their elapsed time",
+                  step->forward() ? "forward" : "backward", std::abs(step->size_s));
+    if (monitor_) monitor_->set_wall_offset_s(clock_->wall_offset_s());
+  }
+  return clock_->now_s();
+}
+
 void Daemon::periodic(double now_s) {
   if (timers_.take(status_timer_, now_s)) notify("STATUS=" + status_line());
   log_bad_input(now_s);
@@ -367,7 +393,7 @@ int Daemon::run() {
     logger_->error("the MQTT client did not start: {}", error);
     return kExitFailure;
   }
-  started_s_ = wall_s();
+  started_s_ = service_now_s();
   if (sparkplug_) {
     if (!sparkplug_->start(&error)) {
       logger_->error("the Sparkplug MQTT client did not start: {}", error);
@@ -375,7 +401,7 @@ int Daemon::run() {
     }
     // The restored alarm states are the edge node's first values (its DBIRTH carries them).
     std::vector<OutMessage> more;
-    sparkplug_->consume(monitor_->alarm_states(), started_s_, more);
+    sparkplug_->consume(monitor_->alarm_states(), wall_of(started_s_), more);
   }
   if (sd_watchdog_enabled(0, &watchdog_usec_) <= 0) watchdog_usec_ = 0;
   tick_timer_ = timers_.add(kTickPeriodS, 0);
@@ -397,7 +423,10 @@ int Daemon::run() {
   while (!stop_requested_ && !take_stop_signal()) {
     ++counters_.loop_iterations;
     if (reload_requested_.exchange(false) | take_reload_signal()) reload();
-    if (disconnected_event_.exchange(false) && gateway_) apply_gateway(gateway_->on_connection_lost(wall_s()), wall_s());
+    if (disconnected_event_.exchange(false) && gateway_) {
+      const double now = service_now_s();
+      apply_gateway(gateway_->on_connection_lost(now), now);
+    }
     if (connected_event_.exchange(false)) republish_after_connect();
     take_subacks(out);
 
@@ -409,7 +438,7 @@ int Daemon::run() {
       // speed: beyond x10 longer than publish_interval_s, too few snapshots for the end-stop
       // window, results that depend on the replay speed.
       if (event_clock) {
-        const double received = epoch_s(msg->received);
+        const double received = clock_->service_s(mono_s(msg->received_mono));
         monitor_->tick(received, out);
         // A model run takes its wall time whatever the speed: wait for it, so that its result
         // comes at the event time it has in --replay (inline), not speed x run time later
@@ -417,15 +446,17 @@ int Daemon::run() {
         while (predictor_->busy() && !stop_signalled()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
         monitor_->poll_predictions(received, out);
       }
+      // Its receive time on service time (monotonic: a step since does not move it).
+      const double received_s = clock_->service_s(mono_s(msg->received_mono));
       // A retained message is never a command an output serves: the Monitor refuses it.
-      if (gateway_message(msg->topic, msg->payload, epoch_s(msg->received))) {
+      if (gateway_message(msg->topic, msg->payload, received_s)) {
         // a gateway's birth, data or death: taken by the gateway input
-      } else if (msg->retain || !output_command(msg->topic, msg->payload, epoch_s(msg->received), out))
-        monitor_->on_message(msg->topic, msg->payload, epoch_s(msg->received), out, msg->retain);
-      handle(out, epoch_s(msg->received));
+      } else if (msg->retain || !output_command(msg->topic, msg->payload, received_s, out))
+        monitor_->on_message(msg->topic, msg->payload, received_s, out, msg->retain);
+      handle(out, received_s);
       msg = handled + 1 < kMaxMessagesPerIteration ? client_->pop_message(std::chrono::milliseconds(0)) : std::nullopt;
     }
-    const double now = wall_s();
+    const double now = service_now_s();
     // Event clock with messages still waiting: the wall tick would see every stream as old as
     // the backlog (the clock is now + the lead of the newest sample handled) and call it stale.
     const bool backlog = event_clock && handled >= kMaxMessagesPerIteration;
@@ -433,7 +464,7 @@ int Daemon::run() {
     if (!backlog && timers_.take(tick_timer_, now)) {
       if (gateway_) apply_gateway(gateway_->tick(now), now);
       monitor_->tick(now, out);
-      for (const auto& o : outputs_) o->tick(now, out);
+      for (const auto& o : outputs_) o->tick(wall_of(now), out);
     } else {
       monitor_->poll_predictions(now, out);
     }

@@ -65,6 +65,7 @@ void Daemon::reload() {
   auto next = std::make_unique<config::DaemonConfig>(std::move(*fresh));
   keep_history_section(*next, *config_);
   auto monitor = std::make_unique<service::Monitor>(next->monitor, *predictor_);
+  monitor->set_wall_offset_s(clock_->wall_offset_s());  // before it takes the shown states
   // A new gateway input (unborn: the gateways' next data asks them for a rebirth).
   auto gateway = make_gateway_input(*next);
   mqtt::Options options = client_options(next->broker);
@@ -82,8 +83,8 @@ void Daemon::reload() {
     for (const auto& id : removed) names += (names.empty() ? "" : ", ") + id.text();
     logger_->warn("the new configuration has no rule for {} alarm(s): removed ({})", removed.size(), names);
     std::vector<OutMessage> out;
-    monitor_->remove_alarms(removed, wall_s(), out);
-    handle(out, wall_s());
+    monitor_->remove_alarms(removed, service_now_s(), out);
+    handle(out, service_now_s());
   }
   for (const auto& note : monitor->restore_alarms(monitor_->alarm_snapshot()))
     logger_->warn("alarm state: {}", note);

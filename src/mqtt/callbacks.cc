@@ -139,6 +139,7 @@ void MqttClient::Impl::on_message(const mosquitto_message& msg) {
   out.qos = msg.qos;
   out.retain = msg.retain;
   out.received = std::chrono::system_clock::now();
+  out.received_mono = std::chrono::steady_clock::now();
   if (handlers.on_message) {
     counters.messages_in++;
     handlers.on_message(std::move(out));

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "catenary/alarm/time_shift.h"
 #include "catenary/json/text.h"
 #include "catenary/service/command_check.h"
 #include "catenary/wire/alarm_payloads.h"
@@ -39,7 +40,13 @@ Monitor::Monitor(const config::MonitorConfig& config, Predictor& predictor)
       scheduler_(config, predictor) {}
 
 std::vector<std::string> Monitor::restore_alarms(const alarm::EngineSnapshot& snapshot) {
-  return engine_.restore(snapshot);
+  return engine_.restore(alarm::shifted(snapshot, -wall_offset_s_));
+}
+
+alarm::EngineSnapshot Monitor::alarm_snapshot() const { return alarm::shifted(engine_.snapshot(), wall_offset_s_); }
+
+std::string Monitor::state_payload(const alarm::AlarmState& s) const {
+  return wire::state_payload(alarm::shifted(s, wall_offset_s_), alarm::shifted(evaluator_.marks(s.id), wall_offset_s_));
 }
 
 void Monitor::reserve_event_ids_through(std::uint64_t id) { engine_.reserve_event_ids_through(id); }
@@ -146,7 +153,7 @@ void Monitor::on_command(std::string_view name, std::string_view payload, double
   const wire::ParsedCommand parsed = wire::parse_command(name, payload);
   auto refuse = [&](const std::string& why) {
     ++counters_.commands_refused;
-    publish(Kind::kReply, std::string(wire::kCommandReplyPath), wire::command_refused_json(name, now_s, parsed.alarm, why),
+    publish(Kind::kReply, std::string(wire::kCommandReplyPath), wire::command_refused_json(name, shown(now_s), parsed.alarm, why),
             out);
   };
   // A retained command would act again at every connection: an operator's command is an
@@ -157,9 +164,12 @@ void Monitor::on_command(std::string_view name, std::string_view payload, double
   if (!parsed.command) return refuse(parsed.refusal);
   const wire::AlarmCommand& c = *parsed.command;
   {
-    CommandTarget target{engine_.find(c.alarm), std::nullopt};
+    // A command's "t" and "since" are times as shown: checked against the shown state and clock.
+    std::optional<alarm::AlarmState> shown_state;
+    if (const alarm::AlarmState* s = engine_.find(c.alarm)) shown_state = alarm::shifted(*s, wall_offset_s_);
+    CommandTarget target{shown_state ? &*shown_state : nullptr, std::nullopt};
     if (const auto it = episode_first_id_.find(c.alarm); it != episode_first_id_.end()) target.episode_first_id = it->second;
-    if (std::string why = command_refusal(c, target, now_s, config_.commands); !why.empty()) return refuse(why);
+    if (std::string why = command_refusal(c, target, shown(now_s), config_.commands); !why.empty()) return refuse(why);
   }
   alarm::CommandResult result;
   switch (c.verb) {
@@ -168,7 +178,7 @@ void Monitor::on_command(std::string_view name, std::string_view payload, double
     case wire::CommandVerb::kShelve: result = engine_.shelve(c.alarm, now_s + c.duration_s, now_s, c.by); break;
   }
   if (!result.ok) return refuse(result.reason);
-  publish(Kind::kReply, std::string(wire::kCommandReplyPath), wire::command_accepted_json(name, now_s, c), out);
+  publish(Kind::kReply, std::string(wire::kCommandReplyPath), wire::command_accepted_json(name, shown(now_s), c), out);
   emit(result.transitions, out);
 }
 
@@ -179,10 +189,11 @@ void Monitor::emit(const std::vector<alarm::AlarmTransition>& transitions, std::
     ++counters_.alarm_transitions;
     if (active(t.to) && !active(t.from)) episode_first_id_[t.id] = t.event_id;
     alarms_changed_ = true;
-    const alarm::AlarmMarks& marks = evaluator_.marks(t.id);
-    out.push_back({Kind::kAlarmEvent, std::string(wire::kAlarmEventPath), wire::transition_payload(t, marks), t.event_id});
+    const alarm::AlarmMarks marks = alarm::shifted(evaluator_.marks(t.id), wall_offset_s_);
+    out.push_back({Kind::kAlarmEvent, std::string(wire::kAlarmEventPath),
+                   wire::transition_payload(alarm::shifted(t, wall_offset_s_), marks), t.event_id});
     if (const alarm::AlarmState* s = engine_.find(t.id))
-      out.push_back({Kind::kAlarmState, wire::alarm_state_path(t.id), wire::state_payload(*s, marks), std::nullopt});
+      out.push_back({Kind::kAlarmState, wire::alarm_state_path(t.id), state_payload(*s), std::nullopt});
     else  // removed: its retained state is cleared
       out.push_back({Kind::kAlarmState, wire::alarm_state_path(t.id), std::string(), std::nullopt});
   }
@@ -200,7 +211,7 @@ void Monitor::report_daemon_condition(const std::string& part, bool present, con
 std::vector<wire::OutMessage> Monitor::alarm_states() const {
   std::vector<wire::OutMessage> out;
   for (const alarm::AlarmState& s : engine_.all_states())
-    out.push_back({Kind::kAlarmState, wire::alarm_state_path(s.id), wire::state_payload(s, evaluator_.marks(s.id)),
+    out.push_back({Kind::kAlarmState, wire::alarm_state_path(s.id), state_payload(s),
                    std::nullopt});
   return out;
 }
@@ -224,7 +235,7 @@ void Monitor::tick(double wall_s, std::vector<wire::OutMessage>& out) {
   for (const alarm::AlarmId& id : evaluator_.take_marks_changed()) {
     if (std::find(published.begin(), published.end(), id) != published.end()) continue;
     if (const alarm::AlarmState* s = engine_.find(id))
-      out.push_back({Kind::kAlarmState, wire::alarm_state_path(id), wire::state_payload(*s, evaluator_.marks(id)),
+      out.push_back({Kind::kAlarmState, wire::alarm_state_path(id), state_payload(*s),
                      std::nullopt});
     published.push_back(id);
   }
@@ -249,7 +260,7 @@ void Monitor::republish_moved_values(const std::vector<alarm::AlarmId>& publishe
     }
     const double moved = std::abs(*s.value - *last.value);
     if (moved <= kValueRepublishShare * std::max(std::abs(s.limit), 1e-12) || now_s - last.t_s < kValueRepublishS) return;
-    out.push_back({Kind::kAlarmState, wire::alarm_state_path(s.id), wire::state_payload(s, evaluator_.marks(s.id)),
+    out.push_back({Kind::kAlarmState, wire::alarm_state_path(s.id), state_payload(s),
                    std::nullopt});
     last = {s.value, now_s};
   });
@@ -273,16 +284,16 @@ void Monitor::publish_estimates(const Estimates& e, double now_s, std::vector<wi
   const double limit_mm = config_.hoist.groove_deflection_limit_m * 1e3;
   for (int k = 0; k <= n; ++k) {
     const auto& h = k == 0 ? e.drum : e.sheaves[static_cast<size_t>(k - 1)];
-    publish(Kind::kEstimate, wire::groove_estimate_path(k), wire::groove_json(h, now_s, limit_mm), out);
+    publish(Kind::kEstimate, wire::groove_estimate_path(k), wire::groove_json(h, shown(now_s), limit_mm), out);
   }
   publish(Kind::kEstimate, std::string(wire::kTensionPath), wire::tension_json(e.tension, e.load, e.equalisation), out);
   for (const auto& cat : e.modal.catenaries)
-    publish(Kind::kEstimate, wire::modal_estimate_path(cat.catenary), wire::modal_json(e.modal, cat, now_s), out);
+    publish(Kind::kEstimate, wire::modal_estimate_path(cat.catenary), wire::modal_json(e.modal, cat, shown(now_s)), out);
   if (config_.topics.catenary_transverse) {
     for (int k = 1; k <= n; ++k) {
       const size_t i = static_cast<size_t>(k - 1);
       publish(Kind::kEstimate, wire::transverse_estimate_path(k),
-              wire::transverse_json(now_s, e.transverse_current[i], e.measured_transverse_mm[i], config_.estimation.harmonics.window_s),
+              wire::transverse_json(shown(now_s), e.transverse_current[i], e.measured_transverse_mm[i], config_.estimation.harmonics.window_s),
               out);
     }
   }
@@ -293,7 +304,7 @@ void Monitor::publish_estimates(const Estimates& e, double now_s, std::vector<wi
       if (!(ingest::is_optional_input(h.channel.kind) && p.kind == ingest::HealthProblemKind::kNeverReceived))
         problems.push_back({h.name, p.message});
   publish(Kind::kEstimate, std::string(wire::kHealthPath),
-          wire::health_json(ingestor_.counters(), problems, now_s, counters_.predictions_applied,
+          wire::health_json(ingestor_.counters(), problems, shown(now_s), counters_.predictions_applied,
                             counters_.alarm_transitions, {e.refused_samples, e.last_refusal}),
           out);
 }
@@ -328,12 +339,12 @@ void Monitor::apply_prediction(const PredictionResult& result, double now_s, std
                                             t.trip, t.load, t.payload_kg};
       }
     }
-    publish(Kind::kPrediction, wire::prediction_path(c.catenary), wire::prediction_json(p, now_s), out);
+    publish(Kind::kPrediction, wire::prediction_path(c.catenary), wire::prediction_json(p, shown(now_s)), out);
   }
   for (size_t i = 0; i + 1 < result.catenaries.size(); ++i) {
     const double sum = (result.catenaries[i].max_amplitude_m + result.catenaries[i + 1].max_amplitude_m) * 1e3;
     publish(Kind::kPrediction, wire::collision_prediction_path(int(i) + 1),
-            wire::collision_prediction_json(sum, spacing_mm, now_s), out);
+            wire::collision_prediction_json(sum, spacing_mm, shown(now_s)), out);
   }
   if (result.advisory && request && request->advisory) {
     const AdvisoryRequest& a = *request->advisory;
@@ -345,7 +356,7 @@ void Monitor::apply_prediction(const PredictionResult& result, double now_s, std
     p.collision_warning_pct = a.collision_warning_fraction * 100;
     p.amplitude_warning_mm = a.amplitude_warning_m * 1e3;
     for (const auto& in : request->catenaries) p.catenaries.push_back(in.catenary);
-    publish(Kind::kPrediction, std::string(wire::kAdvisoryPath), wire::advisory_json(p, *result.advisory, now_s), out);
+    publish(Kind::kPrediction, std::string(wire::kAdvisoryPath), wire::advisory_json(p, *result.advisory, shown(now_s)), out);
   }
 }
 

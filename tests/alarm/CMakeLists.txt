@@ -5,6 +5,7 @@ endif()
 catenary_test(alarm_tests
   SOURCES
     alarm_engine_test.cc
+    time_shift_test.cc
     alarm_id_test.cc
     durable_file_test.cc
     installation_test.cc

@@ -42,3 +42,14 @@ catenary_test(secrets_tests
   LIBS catenary::broker_options catenary_test_broker nlohmann_json::nlohmann_json)
 target_compile_definitions(secrets_tests PRIVATE CATENARYD_BINARY="$<TARGET_FILE:catenaryd>")
 add_dependencies(secrets_tests catenaryd)
+
+# Service time and the wall clock's steps: the service clock alone, and the monitor run on it
+# as the daemon runs it, across steps of +-1 h of an injected clock.
+catenary_test(service_clock_tests
+  SOURCES service_clock_test.cc clock_step_test.cc
+  LIBS catenary::service_clock catenary::service catenary::config nlohmann_json::nlohmann_json)
+
+# The daemon in the test's process with an injected clock (no broker needed).
+catenary_test(daemon_clock_tests
+  SOURCES daemon_clock_test.cc
+  LIBS catenary::daemon catenary_test_broker nlohmann_json::nlohmann_json)

@@ -6,9 +6,11 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -17,6 +19,7 @@
 #include "catenary/alarm/state_store.h"
 #include "catenary/config/daemon_config.h"
 #include "catenary/daemon/sparkplug_output.h"
+#include "catenary/daemon/service_clock.h"
 #include "catenary/daemon/timer_set.h"
 #include "catenary/daemon/watchdog.h"
 #include "catenary/ingest/rejection.h"
@@ -50,7 +53,12 @@ struct Counters {
   std::uint64_t reconnect_republishes = 0;
   std::uint64_t reloads = 0;
   std::uint64_t reloads_refused = 0;
+  std::uint64_t clock_steps = 0;       // wall-clock steps detected (and logged, once each)
 };
+
+// Where the daemon reads the time: the wall clock and a monotonic one together
+// (read_system_clocks() in production; a test gives its own, service_clock.h).
+using ClockSource = std::function<ClockReading()>;
 
 // gateway_feed.cc: the gateway input of a configuration (null without channels read from
 // Sparkplug gateways), and the filters the main connection subscribes to: the pipeline's
@@ -65,8 +73,9 @@ class Daemon {
   // as alarms.json.bad, and the daemon starts with fresh states), and builds the pipeline.
   // nullptr with `error` and `exit_code` (kExitUsage: configuration; kExitFailure: state
   // directory, outbox, password) when it cannot run.
+  // `clock`: where time is read (empty: read_system_clocks()).
   static std::unique_ptr<Daemon> create(const std::string& config_file, std::string* error,
-                                        int* exit_code);
+                                        int* exit_code, ClockSource clock = {});
   ~Daemon();
   Daemon(const Daemon&) = delete;
   Daemon& operator=(const Daemon&) = delete;
@@ -98,6 +107,10 @@ class Daemon {
   void save_state();
   void reload();                         // reload.cc
   void periodic(double now_s);
+  // Reads the clock source: service time now (service_clock.h). A wall-clock step is logged
+  // once and the monitor's shown times follow the wall clock from then on.
+  double service_now_s();
+  double wall_of(double service_s) const { return clock_->to_wall_s(service_s); }
   std::string status_line() const;       // status.cc
   void log_bad_input(double now_s);      // status.cc
   // gateway_feed.cc: a message on a Sparkplug topic for the gateway input (false: not one),
@@ -145,7 +158,12 @@ class Daemon {
   std::atomic<std::uint64_t> outbox_mark_failures_{0};
   Counters counters_;
 
-  // The main loop's periodic work (wall clock s).
+  // The time: the source, and service time (monotonic, from the wall time at start) with the
+  // wall clock's steps. The main loop, the timers and the monitor run on service time;
+  // what is shown (outputs, published and saved times) is wall time.
+  ClockSource clock_source_;
+  std::optional<ServiceClock> clock_;
+  // The main loop's periodic work (service time s).
   double started_s_ = 0;
   TimerSet timers_;
   std::size_t tick_timer_ = 0, status_timer_ = 0, summary_timer_ = 0, watchdog_timer_ = 0;

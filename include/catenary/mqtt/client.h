@@ -116,6 +116,9 @@ struct Message {
   // published off).
   bool retain = false;
   std::chrono::system_clock::time_point received;  // for recorded logs
+  // The same instant on the monotonic clock: what the daemon schedules on (a step of the wall
+  // clock between receipt and handling does not move it).
+  std::chrono::steady_clock::time_point received_mono;
 };
 
 // A received message that was not handed on.

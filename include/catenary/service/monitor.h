@@ -95,7 +95,15 @@ class Monitor {
 
   // The retained state of every alarm (start-up, after a reconnect without session).
   std::vector<wire::OutMessage> alarm_states() const;
-  alarm::EngineSnapshot alarm_snapshot() const { return engine_.snapshot(); }
+  // In the times shown (see set_wall_offset_s), as restore_alarms() takes them.
+  alarm::EngineSnapshot alarm_snapshot() const;
+
+  // Every absolute time the monitor shows (payloads, alarm_snapshot(), restore_alarms()) is
+  // the caller's clock plus offset_s; the clock it is given and decides on is unchanged.
+  // Live: the daemon runs it on monotonic service time and sets the sum of the wall clock's
+  // steps here (daemon/service_clock.h), so delays, shelves and staleness keep their true
+  // durations while what is published follows the wall clock. Replay: 0, event time as is.
+  void set_wall_offset_s(double offset_s) { wall_offset_s_ = offset_s; }
   // True once when alarms changed since the last call: the caller saves the snapshot.
   bool take_alarms_changed();
 
@@ -115,6 +123,9 @@ class Monitor {
 
   // The clock: the caller's, plus in event-clock mode the lead of the newest sample over it.
   double clock(double now_s) const { return now_s + lead_s_; }
+  // A time of that clock as it is shown (set_wall_offset_s).
+  double shown(double now_s) const { return now_s + wall_offset_s_; }
+  std::string state_payload(const alarm::AlarmState& s) const;
   void republish_moved_values(const std::vector<alarm::AlarmId>& published, double now_s,
                               std::vector<wire::OutMessage>& out);
   struct PublishedValue {
@@ -134,6 +145,7 @@ class Monitor {
   PredictionScheduler scheduler_;
 
   double lead_s_ = 0;
+  double wall_offset_s_ = 0;
   std::optional<double> start_s_;
   std::optional<double> last_tick_s_;
   bool alarms_changed_ = false;
