@@ -77,6 +77,12 @@ TEST(DaemonClock, AStepIsLoggedOnceAndTheSavedStatesFollowTheNewWallClock) {
       clock.run(0.01);
       std::this_thread::sleep_for(10ms);
     }
+    // The last ticks: slower than real time, so that a loaded machine's loop still ticks at
+    // each (it waits at most 50 ms for a message between iterations).
+    for (int i = 0; i < 5; ++i) {
+      clock.run(0.1);
+      std::this_thread::sleep_for(200ms);
+    }
     const double wall_at_stop = clock.read().wall_s;
     d->request_stop();
     loop.join();
@@ -87,7 +93,7 @@ TEST(DaemonClock, AStepIsLoggedOnceAndTheSavedStatesFollowTheNewWallClock) {
     EXPECT_EQ(count(log, step > 0 ? "stepped forward by 3600.000 s" : "stepped backward by 3600.000 s"), 1u);
 
     // Saved at the stop: every alarm's latest time is the wall clock of the last ticks (the
-    // publish interval is 0.2 s; 1 s leaves room for a loop iteration of a loaded machine).
+    // publish interval is 0.2 s; 1 s leaves room for a late loop iteration).
     alarm::StateStore store(dir.file("state"));
     const auto saved = store.load();
     ASSERT_EQ(saved.status, alarm::StateStore::LoadStatus::kLoaded) << saved.message;
@@ -96,8 +102,10 @@ TEST(DaemonClock, AStepIsLoggedOnceAndTheSavedStatesFollowTheNewWallClock) {
       if (!r.tracker.last_t_s) continue;
       ++with_time;
       EXPECT_NEAR(*r.tracker.last_t_s, wall_at_stop, 1.0) << r.state.id.text();
+      // Raised after the grace (1 s) and before the step (at 4 s), shown moved by the step.
       if (r.state.since_s) {
-        EXPECT_NEAR(*r.state.since_s, kT0 + 1 + step, 1.0) << r.state.id.text();
+        EXPECT_GE(*r.state.since_s - step, kT0 + 1 - 1e-3) << r.state.id.text();
+        EXPECT_LE(*r.state.since_s - step, kT0 + 4) << r.state.id.text();
       }
     }
     EXPECT_GT(with_time, 0);
