@@ -2,7 +2,8 @@
 // orchestrator over the rooms that do the work (the wire format routes and encodes, the
 // estimator set estimates, the alarm evaluator and engine decide, the prediction scheduler
 // runs the model). It has no threads, sockets, files or clock of its own: the caller passes
-// each message with the time it was received (the wall clock live, the log's `t` in replay)
+// each message with the time it was received (live: the daemon's monotonic service time,
+// daemon/service_clock.h, shown as wall time through set_wall_offset_s; the log's `t` in replay)
 // and collects what is to be published, so live service and replay run exactly the same code.
 #pragma once
 
