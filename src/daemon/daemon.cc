@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <system_error>
 #include <thread>
+#include <utility>
 
 #include <spdlog/spdlog.h>
 
@@ -366,6 +367,7 @@ double Daemon::service_now_s() {
                   "and timers keep their elapsed time",
                   step->forward() ? "forward" : "backward", std::abs(step->size_s));
     if (monitor_) monitor_->set_wall_offset_s(clock_->wall_offset_s());
+    clock_stepped_ = true;
   }
   return clock_->now_s();
 }
@@ -468,6 +470,10 @@ int Daemon::run() {
     } else {
       monitor_->poll_predictions(now, out);
     }
+    // After a step of the wall clock: the retained states and alarms.json with the times as
+    // now shown (handle saves them: the monitor counts the new offset as a change).
+    if (std::exchange(clock_stepped_, false))
+      for (OutMessage& m : monitor_->alarm_states()) out.push_back(std::move(m));
     handle(out, now);
     periodic(now);
   }

@@ -73,6 +73,8 @@ struct Live {
     if (clock.observe({wall_s, mono_s})) {
       ++steps_reported;
       monitor.set_wall_offset_s(clock.wall_offset_s());
+      for (auto& m : monitor.alarm_states()) out.push_back(std::move(m));
+      EXPECT_TRUE(monitor.take_alarms_changed());  // the daemon saves the states then
     }
     return clock.now_s();
   }
@@ -240,6 +242,40 @@ TEST(ClockStep, ShownAndSavedTimesFollowTheNewWallClock) {
         EXPECT_EQ(r.state.since_s, rec->state.since_s);
       }
     }
+  }
+}
+
+TEST(ClockStep, ACommandStampedWithTheNewWallClockIsTakenAfterAStep) {
+  for (const double step : kSteps) {
+    SCOPED_TRACE(step);
+    Live live;
+    live.config.commands.strict = true;  // "t" and the episode's "since" required, and checked
+    live.commands_condition(true);
+    live.run(kOnDelayS + 2);
+    live.step(step);
+    live.run(1);
+    const auto raised = live.event("daemon", "commands", "unack_active", kMono0);
+    ASSERT_TRUE(raised);
+    // What an operator's display knows: the state as published since the step.
+    double since = 0;
+    for (const Seen& s : live.seen)
+      if (!s.payload.contains("from") && s.payload.contains("since") && s.payload["type"] == "daemon" &&
+          s.payload["subject"] == "commands" && s.payload["since"].is_number())
+        since = s.payload["since"].get<double>();
+    EXPECT_NEAR(since, raised->payload["t"].get<double>() + step, kTimeTolS);
+    char ack[200];
+    std::snprintf(ack, sizeof ack, R"({"alarm": "daemon/commands", "by": "shift-lead", "t": %.6f, "since": %.6f})",
+                  live.wall_s, since);
+    const std::size_t before = live.seen.size();
+    live.command("ack", ack);
+    bool accepted = false;
+    for (std::size_t i = before; i < live.seen.size(); ++i)
+      if (live.seen[i].payload.contains("ok")) {
+        accepted = live.seen[i].payload["ok"].get<bool>();
+        EXPECT_TRUE(accepted) << live.seen[i].payload.dump();
+        EXPECT_NEAR(live.seen[i].payload["t"].get<double>(), live.wall_s, kTimeTolS);
+      }
+    EXPECT_TRUE(accepted);
   }
 }
 

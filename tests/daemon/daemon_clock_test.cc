@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -76,6 +77,18 @@ TEST(DaemonClock, AStepIsLoggedOnceAndTheSavedStatesFollowTheNewWallClock) {
     for (int i = 0; i < 300; ++i) {
       clock.run(0.01);
       std::this_thread::sleep_for(10ms);
+    }
+    // Saved at the step already (atomic replace: the file can be read while the daemon runs),
+    // not only at the stop: a crash after a step leaves no times of the old clock behind.
+    {
+      alarm::StateStore running(dir.file("state"));
+      const auto now_saved = running.load();
+      ASSERT_EQ(now_saved.status, alarm::StateStore::LoadStatus::kLoaded) << now_saved.message;
+      for (const auto& r : now_saved.snapshot.alarms) {
+        if (!r.tracker.last_t_s) continue;
+        EXPECT_GT(*r.tracker.last_t_s - step, kT0 + 4 - 1.0) << r.state.id.text();
+        EXPECT_LT(std::abs(*r.tracker.last_t_s - clock.read().wall_s), 3.0 + 1.0) << r.state.id.text();
+      }
     }
     // The last ticks: slower than real time, so that a loaded machine's loop still ticks at
     // each (it waits at most 50 ms for a message between iterations).

@@ -163,6 +163,7 @@ class Daemon {
   // what is shown (outputs, published and saved times) is wall time.
   ClockSource clock_source_;
   std::optional<ServiceClock> clock_;
+  bool clock_stepped_ = false;  // since the loop last republished the alarm states
   // The main loop's periodic work (service time s).
   double started_s_ = 0;
   TimerSet timers_;

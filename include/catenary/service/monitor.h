@@ -104,7 +104,12 @@ class Monitor {
   // Live: the daemon runs it on monotonic service time and sets the sum of the wall clock's
   // steps here (daemon/service_clock.h), so delays, shelves and staleness keep their true
   // durations while what is published follows the wall clock. Replay: 0, event time as is.
-  void set_wall_offset_s(double offset_s) { wall_offset_s_ = offset_s; }
+  // A change counts as a change of the alarms (take_alarms_changed: the saved states show
+  // times too); the caller publishes alarm_states() again, as they are now shown.
+  void set_wall_offset_s(double offset_s) {
+    if (offset_s != wall_offset_s_) alarms_changed_ = true;
+    wall_offset_s_ = offset_s;
+  }
   // True once when alarms changed since the last call: the caller saves the snapshot.
   bool take_alarms_changed();
 
