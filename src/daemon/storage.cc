@@ -10,6 +10,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "catenary/alarm/time_shift.h"
 #include "catenary/daemon/daemon.h"
 #include "catenary/daemon/history_options.h"
 
@@ -48,10 +49,21 @@ void Daemon::restore_states() {
   }
   std::error_code ec;
   switch (saved.status) {
-    case alarm::StateStore::LoadStatus::kLoaded:
-      for (const auto& note : monitor_->restore_alarms(saved.snapshot)) logger_->warn("alarm state: {}", note);
+    case alarm::StateStore::LoadStatus::kLoaded: {
+      // Saved later than now: the clock stepped back while the service was down. Taken as if
+      // the states were saved now, so that no alarm waits for its saved time to come again
+      // (delays and shelves resume with what was left of them).
+      alarm::EngineSnapshot snapshot = saved.snapshot;
+      const double now = wall_of(service_now_s());
+      if (const auto latest = alarm::latest_time_s(snapshot); latest && *latest - now > kClockStepThresholdS) {
+        logger_->warn("the saved alarm states are {:.3f} s ahead of the clock (it stepped back while the service "
+                      "was down): their times are moved back by that much", *latest - now);
+        snapshot = alarm::shifted(std::move(snapshot), now - *latest);
+      }
+      for (const auto& note : monitor_->restore_alarms(snapshot)) logger_->warn("alarm state: {}", note);
       logger_->info("restored {} alarm states from {}", saved.snapshot.alarms.size(), store_->file());
       break;
+    }
     case alarm::StateStore::LoadStatus::kMissing:
       logger_->info("no saved alarm states in {}: starting with fresh states", store_->file());
       break;
