@@ -426,6 +426,8 @@ int Daemon::run() {
       msg = handled + 1 < kMaxMessagesPerIteration ? client_->pop_message(std::chrono::milliseconds(0)) : std::nullopt;
     }
     const double now = wall_s();
+    const mqtt::Stats client_stats = client_->stats();
+    monitor_->set_client_drops({client_stats.dropped_oversize, client_stats.dropped_inbox_full});
     // Event clock with messages still waiting: the wall tick would see every stream as old as
     // the backlog (the clock is now + the lead of the newest sample handled) and call it stale.
     const bool backlog = event_clock && handled >= kMaxMessagesPerIteration;

@@ -44,6 +44,10 @@ std::string Daemon::status_line() const {
     << active << "; events " << m.alarm_transitions << ", pending " << outbox_->pending_count()
     << "; predictions " << m.predictions_applied << "; connects " << s.connects << "; installation "
     << origin_.installation_id << " run " << origin_.run;
+  // Messages the client dropped before the pipeline read them (not in "messages").
+  if (s.dropped_oversize + s.dropped_inbox_full > 0)
+    o << "; dropped " << s.dropped_oversize + s.dropped_inbox_full << " (oversize " << s.dropped_oversize
+      << ", inbox full " << s.dropped_inbox_full << ")";
   if (const auto refused = delivery_failures_.load()) o << "; events refused by the broker " << refused;
   if (const auto failed = outbox_mark_failures_.load() + counters_.outbox_failures + counters_.state_save_failures)
     o << "; STATE DIRECTORY WRITE FAILURES " << failed;

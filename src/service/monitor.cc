@@ -294,7 +294,7 @@ void Monitor::publish_estimates(const Estimates& e, double now_s, std::vector<wi
         problems.push_back({h.name, p.message});
   publish(Kind::kEstimate, std::string(wire::kHealthPath),
           wire::health_json(ingestor_.counters(), problems, now_s, counters_.predictions_applied,
-                            counters_.alarm_transitions, {e.refused_samples, e.last_refusal}),
+                            counters_.alarm_transitions, {e.refused_samples, e.last_refusal}, client_drops_),
           out);
 }
 

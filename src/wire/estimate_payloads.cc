@@ -130,7 +130,7 @@ json modal_json(const estimate::ModalState& modal, const estimate::CatenaryModal
 
 json health_json(const ingest::IngestCounters& c, const std::vector<HealthProblemLine>& problems, double t_s,
                  std::uint64_t predictions_applied, std::uint64_t alarm_transitions,
-                 const EstimatorRefusals& refusals) {
+                 const EstimatorRefusals& refusals, const ClientDrops& dropped) {
   json rejected = json::object();
   for (size_t r = 0; r < ingest::kRejectionCount; ++r)
     if (c.rejected[r]) rejected[ingest::rejection_name(static_cast<ingest::Rejection>(r))] = c.rejected[r];
@@ -147,7 +147,8 @@ json health_json(const ingest::IngestCounters& c, const std::vector<HealthProble
           {"predictions_applied", predictions_applied},
           {"alarm_transitions", alarm_transitions},
           {"refused_samples", refusals.samples},
-          {"last_refusal", refusals.last.empty() ? json() : json(refusals.last)}};
+          {"last_refusal", refusals.last.empty() ? json() : json(refusals.last)},
+          {"dropped", {{"oversize", dropped.oversize}, {"inbox_full", dropped.inbox_full}}}};
 }
 
 }  // namespace catenary::wire

@@ -1,7 +1,5 @@
 // catenaryd as a child process against a real mosquitto on loopback: status, commands,
 // restarts after SIGKILL, the outbox across a broker outage, reload on SIGHUP, --check-config.
-#include <sys/socket.h>
-#include <sys/un.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -21,6 +19,7 @@
 #include "catenary/mqtt/client.h"
 #include "child_process.h"
 #include "mosquitto_broker.h"
+#include "notify_socket.h"
 #include "paper_daemon_config.h"
 #include "text_file.h"
 
@@ -62,50 +61,6 @@ std::set<std::uint64_t> event_ids(const std::vector<TestObserver::Received>& all
   }
   return ids;
 }
-
-// A NOTIFY_SOCKET stand-in: a unix datagram socket collecting what sd_notify() sends.
-class NotifySocket {
- public:
-  explicit NotifySocket(std::string path) : path_(std::move(path)) {
-    fd_ = socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
-    sockaddr_un addr{};
-    addr.sun_family = AF_UNIX;
-    path_.copy(addr.sun_path, sizeof addr.sun_path - 1);
-    bind(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
-    thread_ = std::thread([this] {
-      char buf[4096];
-      while (true) {
-        const ssize_t n = recv(fd_, buf, sizeof buf, 0);
-        if (n <= 0) return;
-        std::lock_guard lock(mu_);
-        messages_.emplace_back(buf, static_cast<size_t>(n));
-      }
-    });
-  }
-  ~NotifySocket() {
-    shutdown(fd_, SHUT_RDWR);
-    thread_.join();
-    close(fd_);
-  }
-  const std::string& path() const { return path_; }
-  std::size_t count(const std::string& text) const {
-    std::lock_guard lock(mu_);
-    std::size_t n = 0;
-    for (const auto& m : messages_) n += m.find(text) != std::string::npos ? 1 : 0;
-    return n;
-  }
-  std::vector<std::string> messages() const {
-    std::lock_guard lock(mu_);
-    return messages_;
-  }
-
- private:
-  std::string path_;
-  int fd_ = -1;
-  mutable std::mutex mu_;
-  std::vector<std::string> messages_;
-  std::thread thread_;
-};
 
 class DaemonTest : public ::testing::Test {
  protected:

@@ -115,6 +115,36 @@ TEST(MqttConnection, AConnectionUpForStableAfterStartsTheBackoffAgain) {
   EXPECT_NEAR(c.fail(at(211)).delay_s, 0.5, kTol);
 }
 
+// A broker that accepts every CONNECT and drops the connection at once (another client with
+// the same id taking the session each time): every delay doubles up to max_s as if each
+// attempt had failed, and one connection that stays up stable_after starts them from min_s.
+TEST(MqttConnection, FlappingConnectionsDoubleTheDelayUntilOneStaysUp) {
+  Connection c(kNoJitter, 10s, 10s, t0);
+  Clock::time_point now = t0;
+  for (double expected : {0.5, 1.0, 2.0, 4.0, 4.0, 4.0}) {
+    ASSERT_TRUE(c.attempt_due(now));
+    connect(c, now);
+    c.tick(now + 50ms);
+    const auto f = c.fail(now + 100ms);  // up 0.1 s
+    EXPECT_TRUE(f.was_connected);
+    EXPECT_NEAR(f.delay_s, expected, kTol);
+    EXPECT_TRUE(c.in_outage());
+    now = c.next_attempt();
+  }
+  EXPECT_EQ(c.attempts_in_outage(), 6u);
+  connect(c, now);
+  now += 10s;
+  c.tick(now);  // up stable_after
+  EXPECT_FALSE(c.in_outage());
+  EXPECT_EQ(c.attempts_in_outage(), 0u);
+  for (double expected : {0.5, 1.0, 2.0}) {  // and it flaps again: from min_s, doubling
+    EXPECT_NEAR(c.fail(now).delay_s, expected, kTol);
+    now = c.next_attempt();
+    connect(c, now);
+    now += 100ms;
+  }
+}
+
 TEST(MqttConnection, StableAfterZeroStartsTheBackoffAgainAtTheConnack) {
   Connection c(kNoJitter, 10s, 0s, t0);
   for (int i = 0; i < 3; ++i) {

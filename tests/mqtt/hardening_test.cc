@@ -216,11 +216,25 @@ TEST(MqttSuback, ARefusedFilterIsReportedWithItsReasonCode) {
 }
 
 // Two clients with one client id: each CONNACK makes the broker close the other's
-// connection (the session is taken over). With backoff 0.1 s doubling to 1.6 s and stable_connection_s 5 s,
-// no connection lasts 5 s while they flap, so neither backoff starts again: each client
-// connects at most once per delay, 0.1 + 0.2 + 0.4 + 0.8 + 1.6 + 1.6 = 4.7 s for its first
-// six reconnects, so at most 7 connections each (14 both) in 6 s. Started again at every
-// CONNACK (the former behaviour) they would reconnect every 0.1 s: dozens.
+// connection (the session is taken over). With backoff 0.1 s doubling to 1.6 s and
+// stable_connection_s 5 s, no connection lasts 5 s while they flap (the other comes back
+// within 1.6 s), so neither backoff starts again: each client connects at most once per
+// delay, 0.1 + 0.2 + 0.4 + 0.8 + 1.6 + 1.6 = 4.7 s for its first six reconnects, so at most
+// 7 connections each (14 both) in the first 6 s; from then on, the delays at the cap, at most
+// one per 1.6 s each: 2 x (6 / 1.6 + 1) = 9.5, so 9 in the next 6 s. Counted twice: by the
+// clients (Stats::connects) and by the broker (its log has a line per accepted CONNECT).
+// Started again at every CONNACK (the former behaviour) they reconnect every 0.1 s: some 120
+// per 6 s.
+std::size_t broker_connections(const MosquittoBroker& broker, const std::string& client_id) {
+  const std::string log = broker.log(), what = "New client connected from ";
+  std::size_t n = 0;
+  for (std::size_t at = log.find(what); at != std::string::npos; at = log.find(what, at + 1)) {
+    const std::size_t end = log.find('\n', at);
+    if (log.substr(at, end - at).find(" as " + client_id + " ") != std::string::npos) ++n;
+  }
+  return n;
+}
+
 TEST_F(MqttHardeningTest, TwoClientsWithOneIdBackOffInsteadOfFlapping) {
   auto o = client_options(broker.port(), "twin");
   o.backoff = {0.1, 1.6, 0.0, 1};
@@ -232,11 +246,19 @@ TEST_F(MqttHardeningTest, TwoClientsWithOneIdBackOffInsteadOfFlapping) {
   ASSERT_TRUE(b.start(nullptr));
   std::this_thread::sleep_until(t0 + 6s);
   const auto sa = a.stats(), sb = b.stats();
+  const std::size_t at_6s = broker_connections(broker, "twin");
+  std::this_thread::sleep_until(t0 + 12s);
+  const std::size_t at_12s = broker_connections(broker, "twin");
   a.stop();
   b.stop();
-  std::cout << "[ twins    ] connections a " << sa.connects << ", b " << sb.connects << "\n";
+  std::cout << "[ twins    ] connections a " << sa.connects << ", b " << sb.connects << " in 6 s; broker: "
+            << at_6s << " in 6 s, " << at_12s - at_6s << " in the next 6 s\n";
   EXPECT_GE(sa.connects + sb.connects, 4u) << "they did take the session from each other";
   EXPECT_LE(sa.connects + sb.connects, 14u);
+  EXPECT_GE(at_6s, 4u) << broker.log();
+  EXPECT_LE(at_6s, 14u);
+  EXPECT_GE(at_12s - at_6s, 2u) << "they went on taking the session from each other";
+  EXPECT_LE(at_12s - at_6s, 9u) << "more connections than the backoff's cap allows";
   EXPECT_GE(sa.disconnects, 1u);
   EXPECT_GE(sa.attempts_in_outage + sb.attempts_in_outage, 4u) << "no connection was stable";
   // mosquitto 2.0.11 closes the old connection without a DISCONNECT (0x8E comes with 2.1).

@@ -33,6 +33,8 @@ class ChildProcess {
   ChildProcess& operator=(const ChildProcess&) = delete;
 
   bool started() const { return pid_ > 0; }
+  // Its process id (for /proc/<pid>/...), -1 when it did not start; stale once reaped.
+  pid_t pid() const { return pid_; }
   void signal(int sig) const;
   // The exit status; -1 when it was killed by a signal, or when it is still running after
   // `timeout` (it then goes on running), or when it was already reaped (by running()).

@@ -3,6 +3,7 @@ catenary_test(wire_tests
     alarm_payloads_test.cc
     bad_payloads_test.cc
     forecast_payload_test.cc
+    health_payload_test.cc
     message_ingest_test.cc
     origin_test.cc
     payload_decoder_test.cc

@@ -20,6 +20,7 @@
 #include "catenary/service/estimator_set.h"
 #include "catenary/service/prediction_scheduler.h"
 #include "catenary/service/predictor.h"
+#include "catenary/wire/estimate_payloads.h"
 #include "catenary/wire/message.h"
 #include "catenary/wire/topic_map.h"
 #include "catenary/wire/topics.h"
@@ -100,6 +101,9 @@ class Monitor {
   bool take_alarms_changed();
 
   const MonitorCounters& counters() const { return counters_; }
+  // The transport's drops so far (the MQTT client's counters), for estimate/health: the
+  // messages that never reached on_message(). The caller sets them before each tick().
+  void set_client_drops(const wire::ClientDrops& drops) { client_drops_ = drops; }
   ingest::IngestCounters ingest_counters() const { return ingestor_.counters(); }
   const wire::Topics& topics() const { return topics_; }
 
@@ -140,6 +144,7 @@ class Monitor {
   // Per alarm, the id of the transition that began its current episode (command_check.h).
   std::map<alarm::AlarmId, std::uint64_t> episode_first_id_;
   MonitorCounters counters_;
+  wire::ClientDrops client_drops_;
 };
 
 }  // namespace catenary::service

@@ -71,15 +71,22 @@ struct HealthProblemLine {
 
 // estimate/health: t, messages, accepted_messages, accepted_samples, rejected {reason:
 // count}, seq_gaps, time_gaps, problems [{channel, problem}], predictions_applied,
-// alarm_transitions, refused_samples, last_refusal.
+// alarm_transitions, refused_samples, last_refusal, dropped {oversize, inbox_full}.
 // refused_samples counts the samples the estimators refused (off-rate blocks, times out of
 // order), last_refusal names the latest with its channel (or null).
 struct EstimatorRefusals {
   std::uint64_t samples = 0;
   std::string last;
 };
+// Messages the MQTT client dropped before the pipeline saw them (totals since the start):
+// payloads over broker/max_payload_bytes, and messages beyond the inbox's count or byte bound
+// (docs/mqtt.md). They are not in `messages`: nothing of them was read.
+struct ClientDrops {
+  std::uint64_t oversize = 0;
+  std::uint64_t inbox_full = 0;
+};
 nlohmann::json health_json(const ingest::IngestCounters& counters, const std::vector<HealthProblemLine>& problems,
                            double t_s, std::uint64_t predictions_applied, std::uint64_t alarm_transitions,
-                           const EstimatorRefusals& refusals);
+                           const EstimatorRefusals& refusals, const ClientDrops& dropped = {});
 
 }  // namespace catenary::wire
