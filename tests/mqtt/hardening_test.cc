@@ -223,8 +223,8 @@ TEST(MqttSuback, ARefusedFilterIsReportedWithItsReasonCode) {
 // 7 connections each (14 both) in the first 6 s; from then on, the delays at the cap, at most
 // one per 1.6 s each: 2 x (6 / 1.6 + 1) = 9.5, so 9 in the next 6 s. Counted twice: by the
 // clients (Stats::connects) and by the broker (its log has a line per accepted CONNECT).
-// Started again at every CONNACK (the former behaviour) they reconnect every 0.1 s: some 120
-// per 6 s.
+// Started again at every CONNACK (the former behaviour) one takes the session back every
+// 0.1 s: about 60 per 6 s.
 std::size_t broker_connections(const MosquittoBroker& broker, const std::string& client_id) {
   const std::string log = broker.log(), what = "New client connected from ";
   std::size_t n = 0;
