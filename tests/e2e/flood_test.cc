@@ -22,16 +22,12 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
-#include <cmath>
-#include <cstdlib>
 #include <fstream>
 #include <iostream>
-#include <map>
-#include <mutex>
 #include <set>
 #include <sstream>
+#include <stop_token>
 #include <string>
 #include <thread>
 #include <vector>
@@ -220,10 +216,10 @@ TEST(FloodThroughBroker, RssStaysBoundedAlarmsKeepComingDropsAreCounted) {
   ASSERT_LT(big_block.size(), 65536u) << "over the decoder's cap, it would not be parsed";
   MqttFlooder parse_flood(broker.port(), {"flood-parse-" + tag, kParseFloodHz, 50},
                           {{kPrefix + "/in/sheave/2/deflection", big_block}});
-  std::atomic<bool> sampling{true};
   Rss peak;
-  std::thread sampler([&] {
-    while (sampling) {
+  // A jthread: an assertion that returns early still stops and joins it.
+  std::jthread sampler([&](std::stop_token stop) {
+    while (!stop.stop_requested()) {
       const Rss r = read_rss(pid);
       peak.rss_mib = std::max(peak.rss_mib, r.rss_mib);
       peak.hwm_mib = std::max(peak.hwm_mib, r.hwm_mib);
@@ -242,7 +238,7 @@ TEST(FloodThroughBroker, RssStaysBoundedAlarmsKeepComingDropsAreCounted) {
   const double flood_end_s = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
   // Two evaluations after the flood: the counters of its last messages are in a health payload.
   std::this_thread::sleep_for(2500ms);
-  sampling = false;
+  sampler.request_stop();
   sampler.join();
   const Rss after = read_rss(pid);
   peak.hwm_mib = std::max(peak.hwm_mib, after.hwm_mib);
