@@ -230,6 +230,7 @@ TEST(FloodThroughBroker, RssStaysBoundedAlarmsKeepComingDropsAreCounted) {
   ASSERT_TRUE(rate_flood.start(&error)) << error;
   ASSERT_TRUE(size_flood.start(&error)) << error;
   std::this_thread::sleep_for(kFloodS - kParseFloodS);
+  const std::uint64_t rate_sent_before_parse = rate_flood.sent();
   ASSERT_TRUE(parse_flood.start(&error)) << error;
   std::this_thread::sleep_for(kParseFloodS);
   rate_flood.stop();
@@ -324,6 +325,9 @@ TEST(FloodThroughBroker, RssStaysBoundedAlarmsKeepComingDropsAreCounted) {
     ++broker_drop_lines;
 
   const double flood_s = std::chrono::duration<double>(kFloodS).count();
+  const double before_s = std::chrono::duration<double>(kFloodS - kParseFloodS).count();
+  std::cout << "[ flood    ] rate flood before the parse flood: " << rate_sent_before_parse / before_s
+            << " msg/s, during it: " << (rate_flood.sent() - rate_sent_before_parse) / (flood_s - before_s) << " msg/s\n";
   std::cout << "[ flood    ] nominal " << nominal_hz << " msg/s; rate flood sent " << rate_flood.sent() << " ("
             << rate_flood.sent() / flood_s << " msg/s, aimed at " << kRateFactor * nominal_hz << "), size flood sent "
             << size_flood.sent() << " (" << size_flood.sent_bytes() / kMiB << " MiB), parse flood sent " << parse_flood.sent()

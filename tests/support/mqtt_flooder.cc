@@ -17,6 +17,10 @@ MqttFlooder::~MqttFlooder() {
   if (m_) mosquitto_destroy(m_);
 }
 
+// No library thread: every call on the handle is made by one thread at a time (start(), then
+// the publishing thread, then stop()), and a PUBLISH is written by the call that makes it.
+// With the library's own thread each message would wake it: two context switches per message,
+// which at 10 kHz cost more than the messages.
 bool MqttFlooder::start(std::string* error) {
   static const int lib = mosquitto_lib_init();
   (void)lib;
@@ -30,32 +34,26 @@ bool MqttFlooder::start(std::string* error) {
   // Receive Maximum may lower it); the rest of the window waits in its queue.
   mosquitto_int_option(m_, MOSQ_OPT_SEND_MAXIMUM, static_cast<int>(o_.window));
   mosquitto_connect_v5_callback_set(m_, [](mosquitto*, void* obj, int rc, int, const mosquitto_property*) {
-    auto* self = self_of(obj);
-    std::lock_guard lock(self->mu_);
-    self->connected_ = rc == 0;
-    self->cv_.notify_all();
+    self_of(obj)->connected_ = rc == 0;
   });
   mosquitto_publish_v5_callback_set(m_, [](mosquitto*, void* obj, int, int reason, const mosquitto_property*) {
     auto* self = self_of(obj);
     (reason < 0x80 ? self->acked_ : self->refused_)++;
-    std::lock_guard lock(self->mu_);
     if (self->outstanding_ > 0) --self->outstanding_;
-    self->cv_.notify_all();
   });
   if (const int rc = mosquitto_connect_bind_v5(m_, "127.0.0.1", port_, 30, nullptr, nullptr);
       rc != MOSQ_ERR_SUCCESS) {
     if (error) *error = std::string("flooder connect: ") + mosquitto_strerror(rc);
     return false;
   }
-  mosquitto_loop_start(m_);
-  loop_started_ = true;
-  {
-    std::unique_lock lock(mu_);
-    if (!cv_.wait_for(lock, std::chrono::seconds(5), [this] { return connected_; })) {
-      if (error) *error = "flooder: no CONNACK within 5 s";
-      return false;
-    }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (!connected_ && std::chrono::steady_clock::now() < deadline)
+    if (mosquitto_loop(m_, 100, 1) != MOSQ_ERR_SUCCESS) break;
+  if (!connected_) {
+    if (error) *error = "flooder: no CONNACK within 5 s";
+    return false;
   }
+  started_ = true;
   thread_ = std::thread([this] { publish_loop(); });
   return true;
 }
@@ -71,23 +69,23 @@ void MqttFlooder::publish_loop() {
                                  std::chrono::duration<double>(static_cast<double>(i) / o_.rate_hz));
     // Sleeping per message would cost more than a message at 10 kHz: only when 1 ms ahead.
     if (due - Clock::now() > std::chrono::milliseconds(1)) std::this_thread::sleep_until(due);
-    {
-      std::unique_lock lock(mu_);
-      if (!cv_.wait_for(lock, std::chrono::milliseconds(100),
-                        [this] { return outstanding_ < o_.window || stop_; }))
+    // Reads the PUBACKs that came (every 16 messages, or waiting while the window is full).
+    if (outstanding_ >= o_.window || i % 16 == 0) {
+      if (mosquitto_loop(m_, outstanding_ >= o_.window ? 10 : 0, 1) != MOSQ_ERR_SUCCESS) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+        mosquitto_reconnect(m_);
         continue;
-      if (stop_) break;
-      ++outstanding_;
+      }
+      if (outstanding_ >= o_.window) continue;
     }
     const FloodMessage& m = messages_[i % messages_.size()];
     const int rc = mosquitto_publish_v5(m_, nullptr, m.topic.c_str(), static_cast<int>(m.payload.size()),
                                         m.payload.data(), 1, false, nullptr);
     if (rc != MOSQ_ERR_SUCCESS) {
-      std::lock_guard lock(mu_);
-      --outstanding_;
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
       continue;
     }
+    ++outstanding_;
     ++sent_;
     sent_bytes_ += m.payload.size();
     ++i;
@@ -96,15 +94,13 @@ void MqttFlooder::publish_loop() {
 
 void MqttFlooder::stop() {
   if (stop_.exchange(true)) return;
-  cv_.notify_all();
   if (thread_.joinable()) thread_.join();
-  if (!loop_started_) return;
-  {
-    std::unique_lock lock(mu_);
-    cv_.wait_for(lock, std::chrono::seconds(5), [this] { return outstanding_ == 0; });
-  }
+  if (!started_) return;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (outstanding_ > 0 && std::chrono::steady_clock::now() < deadline)
+    if (mosquitto_loop(m_, 50, 1) != MOSQ_ERR_SUCCESS) break;
   mosquitto_disconnect_v5(m_, MQTT_RC_NORMAL_DISCONNECTION, nullptr);
-  mosquitto_loop_stop(m_, false);
+  mosquitto_loop(m_, 50, 1);
 }
 
 }  // namespace catenary::test

@@ -6,10 +6,8 @@
 
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
 #include <cstddef>
 #include <cstdint>
-#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -55,14 +53,13 @@ class MqttFlooder {
   FloodOptions o_;
   std::vector<FloodMessage> messages_;
   mosquitto* m_ = nullptr;
-  std::mutex mu_;
-  std::condition_variable cv_;
+  // Written by the library's callbacks, which run in the thread that calls mosquitto_loop().
   bool connected_ = false;
-  std::size_t outstanding_ = 0;  // under mu_
+  std::size_t outstanding_ = 0;
+  bool started_ = false;
   std::atomic<bool> stop_{false};
   std::atomic<std::uint64_t> sent_{0}, sent_bytes_{0}, acked_{0}, refused_{0};
   std::thread thread_;
-  bool loop_started_ = false;
 };
 
 }  // namespace catenary::test
