@@ -1,5 +1,5 @@
 // catenaryd under a flood, through a real broker: the paper's fault case (config/scenarios/
-// paper-fault.json, made by catenary-synth) replayed at x1 with --shift-to-now while two
+// paper-fault.json, made by catenary-synth) replayed at x1 with --shift-to-now while three
 // flooders publish, for kFloodS:
 //   - the rate flood: 100x the scenario's nominal message rate, the scenario's own messages
 //     on its own sensor topics with their time moved to 1970, so that the daemon parses each
