@@ -358,6 +358,30 @@ std::optional<AlarmTransition> AlarmEngine::remove(const AlarmId& id, double t_s
   return tr;
 }
 
+std::vector<AlarmTransition> AlarmEngine::remove_unconfigured(const EngineSnapshot& snapshot, double t_s) {
+  std::vector<AlarmTransition> out;
+  for (const AlarmRecord& rec : snapshot.alarms) {
+    const AlarmId& id = rec.state.id;
+    if (has(id)) continue;
+    reserve_event_ids_through(rec.state.last_event_id);
+    // The rule it had is gone: one of its type stands in for the message and the limit (any
+    // rule keeps remove() well defined: it sets no severity).
+    AlarmRule rule;
+    for (const auto& [other, e] : entries_)
+      if (other.type == id.type) {
+        rule = e.rule;
+        break;
+      }
+    rule.id = id;
+    rule.description.clear();
+    rule.unit = rec.state.unit;
+    rule.boolean = rec.state.boolean;
+    entries_.emplace(id, Entry{std::move(rule), rec});
+    if (auto tr = remove(id, t_s)) out.push_back(std::move(*tr));
+  }
+  return out;
+}
+
 std::vector<AlarmTransition> AlarmEngine::update(const AlarmId& id, double value, double t_s,
                                                  OperatingContext ctx, std::string detail) {
   Out out;

@@ -335,6 +335,7 @@ void read_alarms(ObjectReader& top, MonitorConfig& c) {
   add(deflection, alarm::drum_deflection_id(), "drum groove deflection");
   add(model, alarm::model_id(), "catenary model predictions");
   add(daemon, alarm::daemon_id("commands"), "operator commands (cmd/...) reach the service");
+  add(daemon, alarm::daemon_id("predictor"), "model runs complete (the prediction worker is not hung)");
   for (const auto& id : all_channels(n)) {
     const std::string name = ingest::channel_name(id);
     add(sensor, alarm::sensor_id(name), "sensor " + name);

@@ -114,6 +114,12 @@ bool Daemon::init(const std::string& config_file, std::string* error, int* exit_
     }
   }
   monitor_->reserve_event_ids_through(outbox_->max_id());
+  // Saved alarms this configuration has no rule for (a state file of a larger hoist) end as
+  // a reload ends the alarms it drops; published once the client runs.
+  if (saved.status == alarm::StateStore::LoadStatus::kLoaded) {
+    monitor_->remove_saved_alarms(saved.snapshot, wall_s(), start_out_);
+    if (!start_out_.empty()) logger_->warn("the saved alarms without a rule here are removed (removed events, retained states cleared)");
+  }
 
   // The trip history (docs/history.md), when configured: <state dir>/history.sqlite.
   if (config_->history.enabled) {
@@ -377,6 +383,7 @@ int Daemon::run() {
     std::vector<OutMessage> more;
     sparkplug_->consume(monitor_->alarm_states(), started_s_, more);
   }
+  handle(start_out_, started_s_);
   if (sd_watchdog_enabled(0, &watchdog_usec_) <= 0) watchdog_usec_ = 0;
   tick_timer_ = timers_.add(kTickPeriodS, 0);
   status_timer_ = timers_.add(kStatusPeriodS, started_s_ + kStatusPeriodS);

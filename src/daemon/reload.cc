@@ -1,5 +1,6 @@
 // SIGHUP: the same file read again. A bad file changes nothing; a good one gets a new
-// pipeline that carries the alarm states and event ids over, and a new client only when the
+// pipeline that carries the alarm states and event ids over (and the estimator windows when
+// the hoist and the estimation inputs are unchanged), and a new client only when the
 // connection's settings changed (docs/daemon.md "Signals").
 #include <sstream>
 
@@ -88,6 +89,12 @@ void Daemon::reload() {
   for (const auto& note : monitor->restore_alarms(monitor_->alarm_snapshot()))
     logger_->warn("alarm state: {}", note);
   monitor->reserve_event_ids_through(outbox_->max_id());
+  // The same hoist and estimation inputs: the windows go on (alarms that need a full window
+  // would otherwise be blind for its length after every reload).
+  if (const std::string why = monitor->take_windows(*monitor_); why.empty())
+    logger_->info("the hoist and the estimation inputs are unchanged: the estimator windows are kept");
+  else
+    logger_->warn("the estimator windows start empty: the new configuration changed {}", why);
   const bool reconnect = !same_connection(options, client_options_) ||
                          next->monitor.topic_prefix != config_->monitor.topic_prefix;
   next->state_dir = config_->state_dir;

@@ -42,6 +42,8 @@ struct SpectrumAnalyzer::Plan {
 
 SpectrumAnalyzer::SpectrumAnalyzer() = default;
 SpectrumAnalyzer::~SpectrumAnalyzer() = default;
+SpectrumAnalyzer::SpectrumAnalyzer(SpectrumAnalyzer&&) noexcept = default;
+SpectrumAnalyzer& SpectrumAnalyzer::operator=(SpectrumAnalyzer&&) noexcept = default;
 
 SpectrumAnalyzer::Plan& SpectrumAnalyzer::plan_for(std::size_t size) {
   auto& slot = plans_[size];

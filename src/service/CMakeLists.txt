@@ -10,7 +10,8 @@ add_library(catenary_service
   prediction.cc
   prediction_scheduler.cc
   predictor.cc
-  replay.cc)
+  replay.cc
+  window_inputs.cc)
 add_library(catenary::service ALIAS catenary_service)
 target_include_directories(catenary_service PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
 target_link_libraries(catenary_service

@@ -58,7 +58,7 @@ alarm::OperatingState operating_state(const estimate::RotationState& r, double n
 }
 
 EstimatorSet::EstimatorSet(const config::MonitorConfig& config)
-    : config_(config),
+    : config_(&config),
       rotation_(config.estimation.rotation),
       drum_harmonics_(config.estimation.harmonics),
       tension_(config.estimation.tension),
@@ -72,6 +72,12 @@ EstimatorSet::EstimatorSet(const config::MonitorConfig& config)
   estimates_.transverse_last_t_s.assign(n, std::nullopt);
   estimates_.transverse_current.assign(n, false);
   transverse_.resize(n);
+}
+
+void EstimatorSet::take_windows(EstimatorSet&& old) {
+  const config::MonitorConfig* mine = config_;
+  *this = std::move(old);
+  config_ = mine;
 }
 
 void EstimatorSet::count(ingest::ChannelId channel, const estimate::PushResult& r) {
@@ -88,7 +94,7 @@ void EstimatorSet::push_mean_tension(double t_s) {
   if (!p || !times) return;
   for (double t : *times)
     if (t_s - t > kMeanTensionSpreadS) return;
-  const auto& cylinders = config_.estimation.tension.cylinders;
+  const auto& cylinders = config_->estimation.tension.cylinders;
   double sum_n = 0;
   for (size_t k = 0; k < p->size(); ++k) sum_n += estimate::tension_from_pressure_n(cylinders[k], (*p)[k]);
   const double mean_n = sum_n / double(p->size());
@@ -101,7 +107,7 @@ void EstimatorSet::keep_transverse(size_t i, double t_s, double amplitude_mm) {
   auto& d = transverse_[i];
   while (!d.empty() && d.back().second <= amplitude_mm) d.pop_back();
   d.emplace_back(t_s, amplitude_mm);
-  while (d.front().first < t_s - config_.estimation.harmonics.window_s) d.pop_front();
+  while (d.front().first < t_s - config_->estimation.harmonics.window_s) d.pop_front();
 }
 
 void EstimatorSet::push_run(ingest::ChannelId channel, double t0, double dt, const std::vector<double>& run) {
@@ -167,8 +173,8 @@ void EstimatorSet::feed(ingest::ChannelId channel, const ingest::ChannelBuffer& 
 
 const Estimates& EstimatorSet::refresh(double now_s, const ingest::Ingestor& ingestor) {
   Estimates& e = estimates_;
-  const model::HoistParameters& hoist = config_.hoist.parameters;
-  const int n = config_.hoist.rope_count();
+  const model::HoistParameters& hoist = config_->hoist.parameters;
+  const int n = config_->hoist.rope_count();
   e.t_s = now_s;
   e.rotation = rotation_.state();
   e.operating_state = operating_state(e.rotation, now_s);
@@ -187,7 +193,7 @@ const Estimates& EstimatorSet::refresh(double now_s, const ingest::Ingestor& ing
   if (e.operating_state == alarm::OperatingState::kUnknown) {
     // The search goes to 1.5 times the standard trip's rotation frequency.
     const double max_hz =
-        1.5 * config_.hoist.standard_trip.cruise_speed_m_per_s / (2 * std::numbers::pi * hoist.wheel_radius_m);
+        1.5 * config_->hoist.standard_trip.cruise_speed_m_per_s / (2 * std::numbers::pi * hoist.wheel_radius_m);
     const auto f = estimate::rotation_from_grooves(sheave_harmonics_, max_hz, spectrum_);
     if (f) {
       e.spectrum_rotation_hz = f;
@@ -195,7 +201,7 @@ const Estimates& EstimatorSet::refresh(double now_s, const ingest::Ingestor& ing
         e.sheaves[static_cast<size_t>(k - 1)] = sheave_harmonics_[static_cast<size_t>(k - 1)].estimate_at_rotation_hz(*f);
       e.drum = drum_harmonics_.estimate_at_rotation_hz(*f);
     }
-    fallback_.push_spectrum_rotation(now_s, config_.estimation.harmonics.window_s, f);
+    fallback_.push_spectrum_rotation(now_s, config_->estimation.harmonics.window_s, f);
   }
   // Without a current speed (or position) stream, the state comes from the fallback: a
   // missing helper stream may lower confidence, it never hides a hazard.
@@ -214,7 +220,7 @@ const Estimates& EstimatorSet::refresh(double now_s, const ingest::Ingestor& ing
   e.trip_phase = trips_.phase(now_s);
   e.trip_in_progress = trips_.current();
 
-  e.health = ingestor.health(config_.health, now_s);
+  e.health = ingestor.health(config_->health, now_s);
   e.pressures_ok = true;
   for (const auto& h : e.health)
     if (h.channel.kind == ChannelKind::kEqualizerPressure && !h.valid) e.pressures_ok = false;
@@ -224,7 +230,7 @@ const Estimates& EstimatorSet::refresh(double now_s, const ingest::Ingestor& ing
     // end-stop window starts afresh once every cylinder reads healthy again.
     e.tension.valid = false;
     e.tension.reason = "a pressure sensor is faulty (see estimate/health)";
-    end_stop_ = estimate::EndStopDetector(static_cast<size_t>(n), config_.estimation.end_stop);
+    end_stop_ = estimate::EndStopDetector(static_cast<size_t>(n), config_->estimation.end_stop);
   }
   e.equalisation = end_stop_.evaluate();
   if (e.payload_kg) {

@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "catenary/json/text.h"
 #include "catenary/service/command_check.h"
+#include "catenary/service/window_inputs.h"
 #include "catenary/wire/alarm_payloads.h"
 #include "catenary/wire/command.h"
 #include "catenary/wire/estimate_payloads.h"
@@ -40,6 +42,25 @@ Monitor::Monitor(const config::MonitorConfig& config, Predictor& predictor)
 
 std::vector<std::string> Monitor::restore_alarms(const alarm::EngineSnapshot& snapshot) {
   return engine_.restore(snapshot);
+}
+
+void Monitor::remove_saved_alarms(const alarm::EngineSnapshot& snapshot, double wall_s,
+                                  std::vector<wire::OutMessage>& out) {
+  emit(engine_.remove_unconfigured(snapshot, clock(wall_s)), out);
+}
+
+std::string Monitor::take_windows(Monitor& old) {
+  if (std::string why = window_inputs_change(old.config_, config_); !why.empty()) return why;
+  // The topic map is this monitor's own, built from equal inputs: the same slots.
+  ingestor_ = std::move(old.ingestor_);
+  estimators_.take_windows(std::move(old.estimators_));
+  scheduler_.take_state(std::move(old.scheduler_));
+  // The buffers hold event times: in event-clock mode the clock's lead goes with them.
+  lead_s_ = old.lead_s_;
+  start_s_ = old.start_s_;
+  last_tick_s_ = old.last_tick_s_;
+  counters_ = old.counters_;
+  return {};
 }
 
 void Monitor::reserve_event_ids_through(std::uint64_t id) { engine_.reserve_event_ids_through(id); }
@@ -190,7 +211,27 @@ void Monitor::emit(const std::vector<alarm::AlarmTransition>& transitions, std::
 
 void Monitor::report_daemon_condition(const std::string& part, bool present, const std::string& detail, double wall_s,
                                       std::vector<wire::OutMessage>& out) {
-  const double now_s = clock(wall_s);
+  update_daemon_condition(part, present, detail, clock(wall_s), out);
+}
+
+void Monitor::report_predictor(double now_s, std::vector<wire::OutMessage>& out) {
+  const PredictorVerdict v = scheduler_.predictor_verdict(now_s);
+  const double limit_s = kPredictorStuckIntervals * config_.prediction.interval_s;
+  char detail[256];
+  if (v.stuck)
+    std::snprintf(detail, sizeof detail,
+                  "the model run under way has lasted %.0f s, more than %g prediction intervals (%.0f s): the "
+                  "prediction worker is hung or the model is far too slow for this machine; no new predictions",
+                  *v.running_s, kPredictorStuckIntervals, limit_s);
+  else if (v.last_run_s)
+    std::snprintf(detail, sizeof detail, "model runs complete (the last took %.1f s; limit %.0f s)", *v.last_run_s, limit_s);
+  else
+    std::snprintf(detail, sizeof detail, "no model run has completed yet (limit %.0f s)", limit_s);
+  update_daemon_condition("predictor", v.stuck, detail, now_s, out);
+}
+
+void Monitor::update_daemon_condition(const std::string& part, bool present, const std::string& detail, double now_s,
+                                      std::vector<wire::OutMessage>& out) {
   const alarm::AlarmId id = alarm::daemon_id(part);
   if (!engine_.has(id)) return;
   const alarm::OperatingContext ctx{estimators_.current().operating_state};
@@ -220,6 +261,9 @@ void Monitor::tick(double wall_s, std::vector<wire::OutMessage>& out) {
                         for (const auto& tr : t) published.push_back(tr.id);
                         emit(t, out);
                       });
+  const std::size_t before_predictor = out.size();
+  report_predictor(now_s, out);
+  if (out.size() > before_predictor) published.push_back(alarm::daemon_id("predictor"));
   // A mark (degraded, held) that changed without a transition: the retained state again.
   for (const alarm::AlarmId& id : evaluator_.take_marks_changed()) {
     if (std::find(published.begin(), published.end(), id) != published.end()) continue;
@@ -258,7 +302,7 @@ void Monitor::republish_moved_values(const std::vector<alarm::AlarmId>& publishe
 void Monitor::poll_predictions(double wall_s, std::vector<wire::OutMessage>& out) { take_prediction(clock(wall_s), out); }
 
 void Monitor::take_prediction(double now_s, std::vector<wire::OutMessage>& out) {
-  if (auto result = scheduler_.take()) apply_prediction(*result, now_s, out);
+  if (auto result = scheduler_.take(now_s)) apply_prediction(*result, now_s, out);
 }
 
 void Monitor::publish_estimates(const Estimates& e, double now_s, std::vector<wire::OutMessage>& out) {

@@ -61,7 +61,15 @@ std::optional<double> first_threshold(const std::vector<alarm::AlarmRule>& rules
 }  // namespace
 
 PredictionScheduler::PredictionScheduler(const config::MonitorConfig& config, Predictor& predictor)
-    : config_(config), predictor_(predictor) {}
+    : config_(&config), predictor_(&predictor) {}
+
+void PredictionScheduler::take_state(PredictionScheduler&& old) {
+  const config::MonitorConfig* config = config_;
+  Predictor* predictor = predictor_;
+  *this = std::move(old);
+  config_ = config;
+  predictor_ = predictor;
+}
 
 void PredictionScheduler::observe(const Estimates& e) {
   live_load_ = e.load.valid ? std::optional(e.load.load) : std::nullopt;
@@ -72,17 +80,17 @@ void PredictionScheduler::observe(const Estimates& e) {
   else if (!speed_missing_since_s_) speed_missing_since_s_ = e.t_s;
   speed_from_fallback_ = speed_missing_since_s_ && e.t_s - *speed_missing_since_s_ >= kSpeedMissingHoldS;
   for (const estimate::Trip& trip : e.completed_trips) {
-    const estimate::TripProfileConversion c = estimate::to_trip_profile(trip, config_.hoist.standard_trip);
+    const estimate::TripProfileConversion c = estimate::to_trip_profile(trip, config_->hoist.standard_trip);
     if (!c.profile) continue;  // no distance or speed: nothing the model could run
     PredictionTrip t;
     t.trip = *c.profile;
     t.source = TripProfileSource::kObserved;
     // The load at the refresh that saw the trip end (the load estimator follows the weighing).
     if (e.load.valid) t.load = e.load.load;
-    t.payload_kg = model::payload_kg(config_.hoist.parameters, t.load.value_or(config_.hoist.standard_load));
+    t.payload_kg = model::payload_kg(config_->hoist.parameters, t.load.value_or(config_->hoist.standard_load));
     t.name = observed_name(t.trip, t.load);
     observed_.push_front(std::move(t));
-    while (observed_.size() > static_cast<size_t>(config_.prediction.trip_profiles)) observed_.pop_back();
+    while (observed_.size() > static_cast<size_t>(config_->prediction.trip_profiles)) observed_.pop_back();
   }
   // The trip in progress once it has reached its top speed (cruising or slowing down): at
   // that speed, with the standard trip's distance and ramps, so that a faster trip than
@@ -93,12 +101,12 @@ void PredictionScheduler::observe(const Estimates& e) {
   const bool at_top = e.trip_phase == estimate::TripPhase::kCruising || e.trip_phase == estimate::TripPhase::kDecelerating;
   if (e.trip_in_progress && at_top && e.trip_in_progress->peak_speed_m_per_s > 0) {
     PredictionTrip t;
-    t.trip = config_.hoist.standard_trip;
+    t.trip = config_->hoist.standard_trip;
     t.trip.cruise_speed_m_per_s = e.trip_in_progress->peak_speed_m_per_s;
     if (e.trip_in_progress->direction) t.trip.direction = *e.trip_in_progress->direction;
     t.source = TripProfileSource::kCurrent;
     t.load = live_load_;
-    t.payload_kg = model::payload_kg(config_.hoist.parameters, t.load.value_or(config_.hoist.standard_load));
+    t.payload_kg = model::payload_kg(config_->hoist.parameters, t.load.value_or(config_->hoist.standard_load));
     t.name = "current " + observed_name(t.trip, t.load).substr(std::string("observed ").size());
     current_ = std::move(t);
   } else if (e.trip_in_progress && e.trip_phase == estimate::TripPhase::kAccelerating) {
@@ -118,9 +126,9 @@ std::vector<PredictionTrip> PredictionScheduler::trips() const {
   // worse of the two decides: a missing helper stream never hides a hazard (docs/service.md).
   if (out.empty() || speed_from_fallback_) {
     PredictionTrip t;
-    t.trip = config_.hoist.standard_trip;
-    t.load = live_load_.value_or(config_.hoist.standard_load);
-    t.payload_kg = model::payload_kg(config_.hoist.parameters, *t.load);
+    t.trip = config_->hoist.standard_trip;
+    t.load = live_load_.value_or(config_->hoist.standard_load);
+    t.payload_kg = model::payload_kg(config_->hoist.parameters, *t.load);
     t.name = "standard";
     if (std::none_of(out.begin(), out.end(), [&](const PredictionTrip& o) { return same_profile(o, t); }))
       out.push_back(std::move(t));
@@ -130,42 +138,42 @@ std::vector<PredictionTrip> PredictionScheduler::trips() const {
 
 AdvisoryRequest PredictionScheduler::advisory_for() const {
   AdvisoryRequest a;
-  const model::TripProfile& standard = config_.hoist.standard_trip;
+  const model::TripProfile& standard = config_->hoist.standard_trip;
   // The shape (distance, ramps, direction) and the present speed of the newest trip seen.
   a.shape = observed_.empty() ? standard : observed_.front().trip;
   a.present_speed_m_per_s = current_ ? current_->trip.cruise_speed_m_per_s : a.shape.cruise_speed_m_per_s;
-  a.creep_speed_m_per_s = config_.prediction.advisory_creep_speed_m_per_s;
-  a.max_speed_m_per_s = config_.prediction.advisory_max_speed_m_per_s;
+  a.creep_speed_m_per_s = config_->prediction.advisory_creep_speed_m_per_s;
+  a.max_speed_m_per_s = config_->prediction.advisory_max_speed_m_per_s;
   if (a.max_speed_m_per_s <= 0) {
     a.max_speed_m_per_s = standard.cruise_speed_m_per_s;
     for (const PredictionTrip& t : trips()) a.max_speed_m_per_s = std::max(a.max_speed_m_per_s, t.trip.cruise_speed_m_per_s);
   }
   a.max_speed_m_per_s = std::max(a.max_speed_m_per_s, a.creep_speed_m_per_s);
-  a.clear_spacing_m = config_.hoist.clear_spacing_m;
+  a.clear_spacing_m = config_->hoist.clear_spacing_m;
   // The limits are the alarms' own warnings (collision in % of the spacing, amplitude in mm).
-  if (auto pct = first_threshold(config_.rules, alarm::AlarmType::kCollision)) a.collision_warning_fraction = *pct / 100;
-  if (auto mm = first_threshold(config_.rules, alarm::AlarmType::kAmplitude)) a.amplitude_warning_m = *mm * 1e-3;
+  if (auto pct = first_threshold(config_->rules, alarm::AlarmType::kCollision)) a.collision_warning_fraction = *pct / 100;
+  if (auto mm = first_threshold(config_->rules, alarm::AlarmType::kAmplitude)) a.amplitude_warning_m = *mm * 1e-3;
   return a;
 }
 
 PredictionRequest PredictionScheduler::request_for(const Estimates& e, double now_s) const {
   PredictionRequest r;
   r.t_s = now_s;
-  r.hoist = config_.hoist.parameters;
+  r.hoist = config_->hoist.parameters;
   r.trips = trips();
   r.trip = r.trips.front().trip;
   r.payload_kg = r.trips.front().payload_kg;
-  r.drum = model_harmonics(e.drum, config_.prediction.min_harmonic_mm);
-  const int n = config_.hoist.rope_count();
+  r.drum = model_harmonics(e.drum, config_->prediction.min_harmonic_mm);
+  const int n = config_->hoist.rope_count();
   for (int k = 1; k <= n; ++k) {
     const size_t i = static_cast<size_t>(k - 1);
     r.catenaries.push_back({k, e.tension.imbalance_min[i], e.tension.imbalance_max[i],
-                            model_harmonics(e.sheaves[i], config_.prediction.min_harmonic_mm)});
+                            model_harmonics(e.sheaves[i], config_->prediction.min_harmonic_mm)});
   }
-  r.settings.mode_count = config_.prediction.mode_count;
-  r.settings.time_step_s = config_.prediction.time_step_s;
-  r.settings.damping_ratio = config_.prediction.damping_ratio;
-  r.band_points = config_.prediction.band_points;
+  r.settings.mode_count = config_->prediction.mode_count;
+  r.settings.time_step_s = config_->prediction.time_step_s;
+  r.settings.damping_ratio = config_->prediction.damping_ratio;
+  r.band_points = config_->prediction.band_points;
   return r;
 }
 
@@ -179,11 +187,11 @@ bool PredictionScheduler::moved_since_last(const PredictionRequest& r) const {
   for (size_t i = 0; i < r.catenaries.size(); ++i) {
     const auto& a = p.catenaries[i];
     const auto& b = r.catenaries[i];
-    if (std::abs(a.imbalance_min - b.imbalance_min) > config_.prediction.imbalance_change ||
-        std::abs(a.imbalance_max - b.imbalance_max) > config_.prediction.imbalance_change)
+    if (std::abs(a.imbalance_min - b.imbalance_min) > config_->prediction.imbalance_change ||
+        std::abs(a.imbalance_max - b.imbalance_max) > config_->prediction.imbalance_change)
       return true;
     for (int m = 1; m <= 5; ++m)
-      if (std::abs(amplitude_mm(a.sheave, m) - amplitude_mm(b.sheave, m)) > config_.prediction.amplitude_change_mm)
+      if (std::abs(amplitude_mm(a.sheave, m) - amplitude_mm(b.sheave, m)) > config_->prediction.amplitude_change_mm)
         return true;
   }
   return false;
@@ -191,7 +199,10 @@ bool PredictionScheduler::moved_since_last(const PredictionRequest& r) const {
 
 bool PredictionScheduler::schedule(const Estimates& e, double now_s) {
   observe(e);  // every refresh's trips, even when no request goes out now
-  if (predictor_.busy() || !e.tension.valid) return false;
+  // Busy with no run of ours: a run of the scheduler this one replaced (a reload), watched
+  // from now on.
+  if (predictor_->busy()) watch_.seen_busy(now_s);
+  if (predictor_->busy() || !e.tension.valid) return false;
   // The first trip seen accelerates: its top speed, not the standard trip's, decides.
   if (waiting_for_cruise_ && observed_.empty()) return false;
   for (const auto& s : e.sheaves)
@@ -199,11 +210,11 @@ bool PredictionScheduler::schedule(const Estimates& e, double now_s) {
   PredictionRequest r = request_for(e, now_s);
   // Rerun after the interval, or earlier (but not more often than min_interval_s) when the
   // state it depends on has moved.
-  bool due = !last_submit_s_ || now_s - *last_submit_s_ >= config_.prediction.interval_s;
-  if (!due && last_request_ && now_s - *last_submit_s_ >= config_.prediction.min_interval_s)
+  bool due = !last_submit_s_ || now_s - *last_submit_s_ >= config_->prediction.interval_s;
+  if (!due && last_request_ && now_s - *last_submit_s_ >= config_->prediction.min_interval_s)
     due = moved_since_last(r);
   if (!due) return false;
-  const double every_s = config_.prediction.advisory_interval_s;
+  const double every_s = config_->prediction.advisory_interval_s;
   if (every_s > 0 && (!last_advisory_s_ || now_s - *last_advisory_s_ >= every_s)) {
     r.advisory = advisory_for();
     last_advisory_s_ = now_s;
@@ -211,13 +222,24 @@ bool PredictionScheduler::schedule(const Estimates& e, double now_s) {
   r.sequence = next_sequence_++;
   last_request_ = r;
   last_submit_s_ = now_s;
-  predictor_.submit(std::move(r));
+  if (!first_submit_s_) first_submit_s_ = now_s;
+  watch_.started(now_s);
+  predictor_->submit(std::move(r));
   return true;
 }
 
-std::optional<PredictionResult> PredictionScheduler::take() {
-  auto result = predictor_.take();
-  if (result) latest_ = *result;
+std::optional<PredictionResult> PredictionScheduler::take(double now_s) {
+  auto result = predictor_->take();
+  if (!result) return result;
+  // Ours when asked for at or after our first request: the requests of the scheduler this
+  // one replaced all went out before it existed.
+  const bool ours = first_submit_s_ && result->t_s >= *first_submit_s_;
+  if (!ours) {
+    if (!predictor_->busy()) watch_.finished(now_s);  // else our own run goes on, watched
+    return std::nullopt;
+  }
+  watch_.finished(now_s);
+  latest_ = *result;
   return result;
 }
 

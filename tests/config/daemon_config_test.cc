@@ -26,8 +26,9 @@ TEST(DaemonConfig, BundledConfigurationDescribesThePapersHoist) {
   for (const auto& cyl : c->monitor.estimation.tension.cylinders) EXPECT_DOUBLE_EQ(cyl.effective_area_m2, 0.0201);
   EXPECT_EQ(c->broker.client_id, "catenaryd-yaoqiao-main");
   // Alarms of a 4-rope hoist: 3 collision pairs; amplitude, resonance, deflection,
-  // imbalance, equalizer per rope; the drum; the model; daemon/commands; 16 sensor channels.
-  EXPECT_EQ(c->monitor.rules.size(), 3u + 4u * 5u + 1u + 1u + 1u + 16u);
+  // imbalance, equalizer per rope; the drum; the model; daemon/commands and daemon/predictor;
+  // 16 sensor channels.
+  EXPECT_EQ(c->monitor.rules.size(), 3u + 4u * 5u + 1u + 1u + 2u + 16u);
   // The deflection limit comes from the hoist file (2 mm).
   for (const auto& r : c->monitor.rules) {
     if (r.id.text() == "deflection/sheave-4") {

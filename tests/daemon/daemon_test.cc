@@ -406,14 +406,14 @@ TEST_F(DaemonTest, EventsRaisedWhileTheBrokerIsDownArriveAfterItReturnsEvenAcros
   {
     TestObserver states(broker.port(), "states-" + prefix_.substr(5));
     ASSERT_TRUE(states.subscribe(prefix_ + "/alarm/#", 1));
-    // The paper's hoist: 42 alarms. A state restored from before the kill, or not yet
+    // The paper's hoist: 43 alarms. A state restored from before the kill, or not yet
     // evaluated by the second run (its start-up grace), carries no transition yet: wait until
     // the second run's own sensor alarms (one transition per required channel at least) show.
     ASSERT_TRUE(eventually([&] {
       max_id = 0;
       const auto all = states.received();
       for (const auto& m : all) max_id = std::max(max_id, parse(m.payload).value("event_id", std::uint64_t{0}));
-      return all.size() >= 42 && max_id >= 10;
+      return all.size() >= 43 && max_id >= 10;
     }, kWait)) << states.received().size() << " states, largest event id " << max_id;
   }
   std::set<std::uint64_t> ids;
@@ -455,12 +455,16 @@ TEST_F(DaemonTest, SighupWithABadFileKeepsRunningAndWithAGoodOneReloads) {
   ASSERT_TRUE(status);
   EXPECT_EQ(parse(*status).value("state", ""), "online");
 
-  // A good file with other alarm limits (same broker): reloaded without reconnecting.
+  // A good file with other alarm limits (same broker): reloaded without reconnecting, and
+  // the estimator windows go on (the hoist and the estimation inputs are unchanged;
+  // tests/service/monitor_reload_test.cc shows the estimates equal).
   good["alarms"] = {{"imbalance", {{"warning", 8}, {"alarm", 12}, {"critical", 25}}}};
   write_config(good);
   d.signal(SIGHUP);
   ASSERT_TRUE(d.log_contains("configuration reloaded", kWait)) << d.log();
   EXPECT_EQ(d.log().find("reconnecting"), std::string::npos);
+  EXPECT_NE(d.log().find("the estimator windows are kept"), std::string::npos) << d.log();
+  EXPECT_EQ(d.log().find("the estimator windows start empty"), std::string::npos) << d.log();
   EXPECT_TRUE(d.running());
   d.signal(SIGTERM);
   EXPECT_EQ(d.wait(kWait), 0) << d.log();
@@ -493,6 +497,9 @@ TEST_F(DaemonTest, AReloadThatDropsAlarmsSendsRemovedEventsAndClearsTheirRetaine
   d.signal(SIGHUP);
   ASSERT_TRUE(d.log_contains("configuration reloaded", kWait)) << d.log();
   EXPECT_TRUE(d.log_contains("removed", kWait)) << d.log();
+  // Another hoist: the windows start empty, and the log says why.
+  EXPECT_TRUE(d.log_contains("the estimator windows start empty: the new configuration changed the hoist", kWait))
+      << d.log();
   auto removed_event = [&](const std::string& type, const std::string& subject) {
     return obs.wait_for([&](const auto& m) {
       const json j = parse(m.payload);
@@ -523,6 +530,69 @@ TEST_F(DaemonTest, AReloadThatDropsAlarmsSendsRemovedEventsAndClearsTheirRetaine
   EXPECT_TRUE(d.running());
   d.signal(SIGTERM);
   EXPECT_EQ(d.wait(kWait), 0) << d.log();
+}
+
+// A start on the state file of a larger hoist (six ropes, then the paper's four, the same state
+// directory) ends the alarms of ropes 5 and 6 as a reload does: a `removed` event each and
+// their retained states cleared; the state file no longer holds them.
+TEST_F(DaemonTest, AStartOnTheStateOfALargerHoistRemovesTheAlarmsItNoLongerHas) {
+  MosquittoBroker broker;
+  ASSERT_TRUE(broker.start());
+  TestObserver obs(broker.port(), "obs-" + prefix_.substr(5));
+  ASSERT_TRUE(obs.subscribe(prefix_ + "/#", 1));
+  json config = test_config(broker.port(), prefix_, dir_.file("state"));
+  const std::string four_ropes = config["hoist_file"];
+  config["hoist_file"] = std::string(CATENARY_SOURCE_DIR) + "/config/hoists/six-rope.json";
+  const std::string file = write_config(config);
+  const std::string gone = prefix_ + "/alarm/sensor/sheave-6-deflection";
+  const std::string kept = prefix_ + "/alarm/sensor/sheave-4-deflection";
+  {
+    DaemonProcess d({"--config", file}, dir_.file("daemon-six.log"));
+    // No data comes: rope 6's deflection sensor alarm is raised after the 1 s grace.
+    ASSERT_TRUE(obs.wait_for([&](const auto& m) { return m.topic == gone && parse(m.payload).value("active", false); },
+                             kWait))
+        << d.log();
+    ASSERT_TRUE(retained_payload(broker.port(), prefix_ + "/alarm/amplitude/catenary-5", 5s)) << d.log();
+    d.signal(SIGTERM);
+    ASSERT_EQ(d.wait(kWait), 0) << d.log();
+  }
+  const std::set<std::uint64_t> first_ids = event_ids(obs.received(), prefix_ + "/event/alarm");
+  ASSERT_FALSE(first_ids.empty());
+  ASSERT_NE(read_text(dir_.file("state/alarms.json")).find("sheave-6-deflection"), std::string::npos);
+
+  config["hoist_file"] = four_ropes;
+  write_config(config);
+  DaemonProcess d({"--config", file}, dir_.file("daemon-four.log"));
+  ASSERT_TRUE(d.log_contains("running", kWait)) << d.log();
+  auto removed_event = [&](const std::string& type, const std::string& subject) {
+    return obs.wait_for([&](const auto& m) {
+      const json j = parse(m.payload);
+      return m.topic == prefix_ + "/event/alarm" && j.value("type", "") == type && j.value("subject", "") == subject &&
+             j.value("cause", "") == "removed";
+    }, kWait);
+  };
+  const auto sensor_gone = removed_event("sensor", "sheave-6-deflection");
+  ASSERT_TRUE(sensor_gone) << d.log();
+  const json e = parse(sensor_gone->payload);
+  EXPECT_EQ(e.value("from", ""), "unack_active");
+  EXPECT_EQ(e.value("to", ""), "normal");
+  EXPECT_TRUE(removed_event("amplitude", "catenary-6"));
+  EXPECT_TRUE(removed_event("collision", "catenary-5-6"));
+  EXPECT_TRUE(removed_event("collision", "catenary-4-5"));
+  for (const auto& m : obs.received()) {
+    const json j = parse(m.payload);
+    if (m.topic == prefix_ + "/event/alarm" && j.value("cause", "") == "removed") {
+      EXPECT_NE(j.value("subject", "").find_first_of("56"), std::string::npos) << m.payload;
+    }
+  }
+  // Their event ids continue those of the first run.
+  EXPECT_GT(e.value("id", std::uint64_t{0}), *first_ids.rbegin());
+  EXPECT_FALSE(retained_payload(broker.port(), gone, 2s));
+  EXPECT_FALSE(retained_payload(broker.port(), prefix_ + "/alarm/amplitude/catenary-5", 2s));
+  EXPECT_TRUE(retained_payload(broker.port(), kept, 5s));
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(kWait), 0) << d.log();
+  EXPECT_EQ(read_text(dir_.file("state/alarms.json")).find("sheave-6-deflection"), std::string::npos);
 }
 
 TEST_F(DaemonTest, NotifiesSystemdReadyStatusWatchdogAndStoppingEvenWithTheBrokerDown) {

@@ -81,7 +81,7 @@ TEST(PredictionScheduler, RunsAfterTheIntervalOrEarlierWhenTheBandMoved) {
   ASSERT_TRUE(s.schedule(valid_estimates(c, 0.95, 1.02), kT0));
   EXPECT_FALSE(s.schedule(valid_estimates(c, 0.80, 1.02), kT0 + 1));  // busy
   predictor.finish();
-  const auto taken = s.take();
+  const auto taken = s.take(kT0);
   ASSERT_TRUE(taken);
   EXPECT_EQ(taken->sequence, 1u);
   const PredictionResult* latest = s.latest();
@@ -96,7 +96,7 @@ TEST(PredictionScheduler, RunsAfterTheIntervalOrEarlierWhenTheBandMoved) {
   ASSERT_EQ(predictor.submitted.size(), 2u);
   EXPECT_EQ(predictor.submitted[1].sequence, 2u);
   predictor.finish();
-  s.take();
+  s.take(kT0);
   // An unchanged state runs again after the interval.
   EXPECT_TRUE(s.schedule(valid_estimates(c, moved, 1.02), kT0 + p.min_interval_s + 1 + p.interval_s));
 }
@@ -164,7 +164,7 @@ void check_follows_the_trips_run(const config::MonitorConfig& c) {
     EXPECT_DOUBLE_EQ(r.trips[0].payload_kg, c.hoist.parameters.payload_mass_kg);
   }
   predictor.finish();
-  s.take();
+  s.take(kT0);
   // The driver slows down: one trip at 60 % and one that the sensors cannot tell from it.
   e.completed_trips = {seen_trip(kT0 + 50, slow, 0.7, d, model::TripDirection::kAscending),
                        seen_trip(kT0 + 100, slow + 0.02, 0.7, d, model::TripDirection::kAscending)};
@@ -177,7 +177,7 @@ void check_follows_the_trips_run(const config::MonitorConfig& c) {
     EXPECT_DOUBLE_EQ(r.trips[1].trip.cruise_speed_m_per_s, full);
   }
   predictor.finish();
-  s.take();
+  s.take(kT0);
   // After trip_profiles slow trips the full-speed one is no longer predicted.
   e.completed_trips.clear();
   for (int i = 0; i < c.prediction.trip_profiles; ++i)
@@ -216,13 +216,13 @@ TEST(PredictionScheduler, AsksForTheAdvisoryAtItsIntervalWithTheAlarmsWarnings) 
     }
   }
   predictor.finish();
-  s.take();
+  s.take(kT0);
   // The next prediction (after its interval) comes without one until advisory_interval_s.
   e.completed_trips.clear();
   ASSERT_TRUE(s.schedule(e, kT0 + c.prediction.interval_s));
   EXPECT_FALSE(predictor.submitted.back().advisory);
   predictor.finish();
-  s.take();
+  s.take(kT0);
   ASSERT_TRUE(s.schedule(e, kT0 + std::max(c.prediction.advisory_interval_s, 2 * c.prediction.interval_s)));
   EXPECT_TRUE(predictor.submitted.back().advisory);
 }
@@ -244,7 +244,7 @@ TEST(PredictionScheduler, WithoutTheSpeedStreamTheStandardTripIsPredictedToo) {
   ASSERT_EQ(predictor.submitted.back().trips.size(), 1u);
   EXPECT_EQ(predictor.submitted.back().trips[0].source, TripProfileSource::kObserved);
   predictor.finish();
-  s.take();
+  s.take(kT0);
   e.completed_trips.clear();
   // Missing since kT0 - hold + 1 and still at kT0 + 1: the standard trip too.
   e.t_s = kT0 + 1;
@@ -254,6 +254,55 @@ TEST(PredictionScheduler, WithoutTheSpeedStreamTheStandardTripIsPredictedToo) {
   EXPECT_EQ(r.trips[0].source, TripProfileSource::kObserved);
   EXPECT_EQ(r.trips[1].source, TripProfileSource::kStandard);
   EXPECT_DOUBLE_EQ(r.trips[1].trip.cruise_speed_m_per_s, c.hoist.standard_trip.cruise_speed_m_per_s);
+}
+
+// A reload that changed the hoist gets a fresh scheduler while the old one's run is under way
+// on the same predictor: its result answers for the configuration replaced and is dropped;
+// the run is watched from when it was seen (daemon/predictor).
+TEST(PredictionScheduler, AFreshSchedulerDropsTheResultOfARunItDidNotAskFor) {
+  const config::MonitorConfig c = testing::paper_monitor_config();
+  RecordingPredictor predictor;
+  PredictionScheduler old(c, predictor);
+  ASSERT_TRUE(old.schedule(valid_estimates(c, 0.95, 1.02), kT0));
+  PredictionScheduler fresh(c, predictor);
+  EXPECT_FALSE(fresh.schedule(valid_estimates(c, 0.95, 1.02), kT0 + 1));  // busy
+  EXPECT_DOUBLE_EQ(fresh.predictor_verdict(kT0 + 11).running_s.value_or(0), 10);
+  predictor.finish();
+  EXPECT_FALSE(fresh.take(kT0 + 12));
+  EXPECT_EQ(fresh.latest(), nullptr);
+  EXPECT_FALSE(fresh.predictor_verdict(kT0 + 12).running_s);
+  // Its own next request is taken as usual.
+  ASSERT_TRUE(fresh.schedule(valid_estimates(c, 0.95, 1.02), kT0 + 13));
+  predictor.finish();
+  EXPECT_TRUE(fresh.take(kT0 + 14));
+}
+
+// The hand-over of a reload that kept the hoist: the trips seen, the latest result and the
+// submission times go on, so the next request is due at the old schedule, not at once.
+TEST(PredictionScheduler, TakeStateCarriesTheTripsTheLatestResultAndTheSchedule) {
+  const config::MonitorConfig c = testing::paper_monitor_config();
+  config::MonitorConfig reloaded = c;
+  reloaded.prediction.interval_s = 2 * c.prediction.interval_s;
+  RecordingPredictor predictor;
+  PredictionScheduler old(c, predictor);
+  Estimates e = valid_estimates(c, 0.95, 1.02);
+  const double slow = 0.6 * c.hoist.standard_trip.cruise_speed_m_per_s;
+  e.completed_trips = {seen_trip(kT0 - 100, slow, 0.7, c.hoist.standard_trip.distance_m,
+                                 model::TripDirection::kDescending)};
+  ASSERT_TRUE(old.schedule(e, kT0));
+  predictor.finish();
+  ASSERT_TRUE(old.take(kT0 + 1));
+  PredictionScheduler next(reloaded, predictor);
+  next.take_state(std::move(old));
+  const PredictionResult* latest = next.latest();
+  EXPECT_EQ(latest ? latest->sequence : 0u, 1u);
+  ASSERT_EQ(next.trips().size(), 1u);
+  EXPECT_EQ(next.trips()[0].source, TripProfileSource::kObserved);
+  e.completed_trips.clear();
+  // The new interval (twice the old) counts from the old submission.
+  EXPECT_FALSE(next.schedule(e, kT0 + c.prediction.interval_s + 1));
+  ASSERT_TRUE(next.schedule(e, kT0 + reloaded.prediction.interval_s + 1));
+  EXPECT_EQ(predictor.submitted.back().sequence, 2u);
 }
 
 }  // namespace

@@ -85,6 +85,10 @@ class AlarmEngine {
   // with no severity, cause kRemoved, whatever it was (an active alarm too: nobody can
   // acknowledge it any more). Nothing when the id is unknown.
   std::optional<AlarmTransition> remove(const AlarmId& id, double t_s);
+  // The same for each alarm of a saved snapshot that has no rule here (restore() drops
+  // them: a state file of a larger hoist): its saved state ends with a `removed` transition,
+  // so that receivers of its retained state and events learn it is gone. In snapshot order.
+  std::vector<AlarmTransition> remove_unconfigured(const EngineSnapshot& snapshot, double t_s);
 
   bool has(const AlarmId& id) const { return entries_.count(id) != 0; }
   const AlarmState* find(const AlarmId& id) const;

@@ -20,6 +20,7 @@ struct HoistDescription {
   model::TripProfile standard_trip;
   model::Load standard_load = model::Load::kEmpty;
   int rope_count() const { return parameters.main_rope_count; }
+  bool operator==(const HoistDescription&) const = default;  // a reload compares them (service/window_inputs.h)
 };
 
 // Reads a hoist description from parsed JSON; nullopt when anything is wrong, with every

@@ -53,6 +53,7 @@ struct EstimationConfig {
 
   // Its own fields, then each estimator's, named "rotation/...", "harmonics/...", ...
   OptionProblems problems() const;
+  bool operator==(const EstimationConfig&) const = default;  // a reload compares them (service/window_inputs.h)
 };
 
 // How operator commands (cmd/...) are checked before they act (docs/interface.md

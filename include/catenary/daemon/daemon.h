@@ -144,6 +144,9 @@ class Daemon {
   std::atomic<std::uint64_t> delivery_failures_{0};
   std::atomic<std::uint64_t> outbox_mark_failures_{0};
   Counters counters_;
+  // What init() found to publish before the client ran (the removal of saved alarms
+  // without a rule): handled at the start of run().
+  std::vector<wire::OutMessage> start_out_;
 
   // The main loop's periodic work (wall clock s).
   double started_s_ = 0;

@@ -29,6 +29,9 @@ class SpectrumAnalyzer {
   ~SpectrumAnalyzer();
   SpectrumAnalyzer(const SpectrumAnalyzer&) = delete;
   SpectrumAnalyzer& operator=(const SpectrumAnalyzer&) = delete;
+  // Movable: the plans go with it (an estimator set carried over a reload).
+  SpectrumAnalyzer(SpectrumAnalyzer&&) noexcept;
+  SpectrumAnalyzer& operator=(SpectrumAnalyzer&&) noexcept;
 
   // nullopt (with *error) when fewer than 8 samples, a non-finite sample, or dt_s <= 0.
   std::optional<Spectrum> amplitude(std::span<const double> samples, double sample_interval_s,

@@ -38,6 +38,7 @@ struct EndStopOptions {
                                             // floor(window_s * max_snapshot_hz) + 1
   // Every problem, each naming its field (empty when usable).
   OptionProblems problems() const;
+  bool operator==(const EndStopOptions&) const = default;  // a reload compares them (service/window_inputs.h)
 };
 
 struct CylinderEqualisation {

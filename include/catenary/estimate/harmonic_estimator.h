@@ -29,6 +29,7 @@ struct HarmonicOptions {
                                   // window_s + chunk_s holds at rate.max_hz
   // Every problem, each naming its field (empty when usable).
   OptionProblems problems() const;
+  bool operator==(const HarmonicOptions&) const = default;  // a reload compares them (service/window_inputs.h)
 };
 
 struct Harmonic {

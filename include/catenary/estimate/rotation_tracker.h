@@ -35,6 +35,7 @@ struct RotationTrackerOptions {
                                              // rate.max_samples(history_s) + 1
   // Every problem, each naming its field (empty when usable).
   OptionProblems problems() const;
+  bool operator==(const RotationTrackerOptions&) const = default;  // a reload compares them (service/window_inputs.h)
 };
 
 struct RotationState {

@@ -38,6 +38,7 @@ struct RateLimits {
   std::optional<std::string> problem() const;
   // The most samples a window of span_s can hold at max_hz: floor(span_s * max_hz) + 1.
   std::size_t max_samples(double span_s) const;
+  bool operator==(const RateLimits&) const = default;  // a reload compares them (service/window_inputs.h)
 };
 
 // Defaults per stream kind: the typical rates of docs/interface.md with a factor of 2 (or

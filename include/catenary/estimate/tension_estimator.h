@@ -18,6 +18,7 @@ namespace catenary::estimate {
 struct CylinderConfig {
   double effective_area_m2 = 0;  // the paper's hoist: 0.0201 m^2 (160 mm bore)
   double offset_n = 0;
+  bool operator==(const CylinderConfig&) const = default;  // a reload compares them (service/window_inputs.h)
 };
 
 double tension_from_pressure_n(const CylinderConfig& cylinder, double pressure_mpa);
@@ -34,6 +35,7 @@ struct TensionOptions {
                                           // 1 / (n rate.max_hz)) + 1, n the cylinder count
   // Every problem, each naming its field (empty when usable).
   OptionProblems problems() const;
+  bool operator==(const TensionOptions&) const = default;  // a reload compares them (service/window_inputs.h)
 };
 
 struct TensionEstimate {

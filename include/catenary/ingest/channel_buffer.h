@@ -34,6 +34,7 @@ struct BufferOptions {
 
   // True when every option is usable; otherwise false and a message naming the option.
   bool valid(std::string* error) const;
+  bool operator==(const BufferOptions&) const = default;  // a reload compares them (service/window_inputs.h)
 };
 
 // Samples lost between two accepted blocks (a seq jump, a time gap or both).

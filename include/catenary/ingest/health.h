@@ -39,6 +39,7 @@ struct KindHealthOptions {
   double min_value = -1e308;
   double max_value = 1e308;
   double range_window_s = 1;
+  bool operator==(const KindHealthOptions&) const = default;  // a reload compares them (service/window_inputs.h)
 };
 
 struct HealthOptions {
@@ -50,6 +51,7 @@ struct HealthOptions {
   KindHealthOptions& of(ChannelKind kind) { return kinds[kind_slot(kind)]; }
   const KindHealthOptions& of(ChannelKind kind) const { return kinds[kind_slot(kind)]; }
   bool valid(std::string* error) const;
+  bool operator==(const HealthOptions&) const = default;  // a reload compares them (service/window_inputs.h)
 };
 
 enum class HealthProblemKind { kNeverReceived, kStale, kGapped, kStuck, kOutOfRange };

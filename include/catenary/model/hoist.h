@@ -20,6 +20,7 @@ struct HoistParameters {
   // stop; l grows by the distance travelled as it descends.
   double hanging_length_at_top_m = 0;
   double gravity_m_per_s2 = 9.81;
+  bool operator==(const HoistParameters&) const = default;  // a reload compares them (service/window_inputs.h)
 };
 
 enum class Load { kEmpty, kFull };
@@ -35,6 +36,7 @@ struct TripProfile {
   double acceleration_m_per_s2 = 0;
   double deceleration_m_per_s2 = 0;
   TripDirection direction = TripDirection::kDescending;
+  bool operator==(const TripProfile&) const = default;  // a reload compares them (service/window_inputs.h)
 };
 
 }  // namespace catenary::model

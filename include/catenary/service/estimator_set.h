@@ -78,6 +78,11 @@ class EstimatorSet {
  public:
   explicit EstimatorSet(const config::MonitorConfig& config);
 
+  // Takes every window and estimate of `old` (built from a configuration whose estimation
+  // inputs equal this one's: window_inputs.h) and keeps this set's configuration: a reload
+  // that keeps the hoist keeps what was learnt. `old` is left moved from: only to be destroyed.
+  void take_windows(EstimatorSet&& old);
+
   // The `new_samples` just stored in `buffer` (channel `channel`), handed to its estimator run
   // by run of present values: a missing sample, or one outside `range` (sensor health flags
   // it: no measurement), breaks the run.
@@ -94,7 +99,7 @@ class EstimatorSet {
   void count(ingest::ChannelId channel, const estimate::PushResult& result);
   void keep_transverse(std::size_t catenary, double t_s, double amplitude_mm);
 
-  const config::MonitorConfig& config_;
+  const config::MonitorConfig* config_;  // a pointer: take_windows() keeps its own
   estimate::RotationTracker rotation_;
   std::vector<estimate::HarmonicEstimator> sheave_harmonics_;  // index k-1
   estimate::HarmonicEstimator drum_harmonics_;

@@ -50,6 +50,17 @@ class Monitor {
 
   // Alarm states and event ids saved by an earlier run; returns notes for the log.
   std::vector<std::string> restore_alarms(const alarm::EngineSnapshot& snapshot);
+  // The alarms of that snapshot this configuration has no rule for (a state file of a larger
+  // hoist) are taken out as a reload takes out the alarms it drops: a `removed` event each
+  // and its retained state cleared (remove_alarms). After restore_alarms and the reservation
+  // of the outbox's ids, so that the events get new ids.
+  void remove_saved_alarms(const alarm::EngineSnapshot& snapshot, double wall_s, std::vector<wire::OutMessage>& out);
+  // A reload: takes the windows of the monitor it replaces (ingest buffers, estimators, the
+  // trips and latest result of the prediction scheduler, the clock's lead, the start) when
+  // the inputs they were built from are unchanged (window_inputs.h). Returns empty when it
+  // took them, else why not (this monitor keeps its fresh windows). `old` is left without
+  // windows: only to be destroyed.
+  std::string take_windows(Monitor& old);
   void reserve_event_ids_through(std::uint64_t used_id);
   // The alarms this monitor has that `other` has not (a reload's configuration dropped them).
   std::vector<alarm::AlarmId> alarms_not_in(const Monitor& other) const;
@@ -108,6 +119,11 @@ class Monitor {
                   std::vector<wire::OutMessage>& out);
   void publish_estimates(const Estimates& estimates, double now_s, std::vector<wire::OutMessage>& out);
   void take_prediction(double now_s, std::vector<wire::OutMessage>& out);
+  // daemon/<part> at clock time now_s.
+  void update_daemon_condition(const std::string& part, bool present, const std::string& detail, double now_s,
+                               std::vector<wire::OutMessage>& out);
+  // daemon/predictor: the model run under way against kPredictorStuckIntervals intervals.
+  void report_predictor(double now_s, std::vector<wire::OutMessage>& out);
   void apply_prediction(const PredictionResult& result, double now_s, std::vector<wire::OutMessage>& out);
   void emit(const std::vector<alarm::AlarmTransition>& transitions, std::vector<wire::OutMessage>& out);
   void publish(wire::Kind kind, std::string path, const nlohmann::json& payload,

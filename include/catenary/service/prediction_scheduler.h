@@ -17,6 +17,7 @@
 #include "catenary/service/estimator_set.h"
 #include "catenary/service/prediction.h"
 #include "catenary/service/predictor.h"
+#include "catenary/service/predictor_watch.h"
 
 namespace catenary::service {
 
@@ -24,18 +25,34 @@ namespace catenary::service {
 // trips seen (s): longer than a dropout of a few blocks, far shorter than a trip.
 inline constexpr double kSpeedMissingHoldS = 5;
 
+// A model run busy for longer than this many prediction intervals counts as a hung worker
+// (daemon/predictor): one interval late is a slow run, the second says no result is coming.
+inline constexpr double kPredictorStuckIntervals = 2;
+
 class PredictionScheduler {
  public:
   // Both outlive the scheduler.
   PredictionScheduler(const config::MonitorConfig& config, Predictor& predictor);
+
+  // Takes the state of `old` (the trips seen, the latest result and request, the submission
+  // times) and keeps this scheduler's configuration and predictor: a reload that keeps the
+  // hoist keeps predicting the trips it saw. `old` is left moved from: only to be destroyed.
+  void take_state(PredictionScheduler&& old);
 
   // Submits a request for the state of `estimates` at now_s when one is due and the
   // predictor is free; nothing while the tension or a sheave's harmonics are not valid.
   // True when it submitted.
   bool schedule(const Estimates& estimates, double now_s);
 
-  // A finished result not yet taken; it becomes latest().
-  std::optional<PredictionResult> take();
+  // A finished result not yet taken, at now_s; it becomes latest(). A result of a request
+  // this scheduler did not make (the run under way when a reload changed the hoist) is
+  // dropped: it answers for another hoist.
+  std::optional<PredictionResult> take(double now_s);
+
+  // The run under way at now_s against kPredictorStuckIntervals prediction intervals.
+  PredictorVerdict predictor_verdict(double now_s) const {
+    return watch_.check(now_s, kPredictorStuckIntervals * config_->prediction.interval_s);
+  }
 
   const PredictionResult* latest() const { return latest_ ? &*latest_ : nullptr; }
   // The request the latest submission carried (its bands, for the published prediction).
@@ -51,11 +68,13 @@ class PredictionScheduler {
   AdvisoryRequest advisory_for() const;
   bool moved_since_last(const PredictionRequest& request) const;
 
-  const config::MonitorConfig& config_;
-  Predictor& predictor_;
+  // Pointers: take_state() keeps its own.
+  const config::MonitorConfig* config_;
+  Predictor* predictor_;
   std::optional<PredictionResult> latest_;
   std::optional<PredictionRequest> last_request_;
   std::optional<double> last_submit_s_;
+  std::optional<double> first_submit_s_;  // results asked for before are not ours
   std::optional<double> last_advisory_s_;
   std::optional<model::Load> live_load_;    // the load estimator's, at the last refresh
   std::deque<PredictionTrip> observed_;    // the last trip_profiles trips seen, newest first
@@ -64,6 +83,7 @@ class PredictionScheduler {
   bool speed_from_fallback_ = false;       // no current speed stream for kSpeedMissingHoldS
   std::optional<double> speed_missing_since_s_;  // the first refresh without it
   std::uint64_t next_sequence_ = 1;
+  PredictorWatch watch_;
 };
 
 }  // namespace catenary::service

@@ -22,6 +22,7 @@ struct DecodeOptions {
   double max_dt_s = 60;            // dt in (0, max_dt_s]
   double min_time_s = 946684800;   // 2000-01-01T00:00:00Z: earlier times are a broken clock
   double max_time_s = 4102444800;  // 2100-01-01T00:00:00Z: later ones too (or ms for s)
+  bool operator==(const DecodeOptions&) const = default;  // a reload compares them (service/window_inputs.h)
 };
 
 struct DecodedPayload {

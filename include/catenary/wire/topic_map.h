@@ -23,6 +23,7 @@ struct ChannelOverride {
   bool topic_absolute = false;  // true: `topic` is the full topic, not relative to the prefix
   double scale = 1;
   double offset = 0;
+  bool operator==(const ChannelOverride&) const = default;  // a reload compares them (service/window_inputs.h)
 };
 
 // The channels of one hoist. n = rope_count: one head sheave, one equalizer cylinder and one
@@ -35,6 +36,7 @@ struct TopicMapConfig {
   bool winder_payload = true;
   bool catenary_transverse = true;
   std::vector<ChannelOverride> overrides;
+  bool operator==(const TopicMapConfig&) const = default;  // a reload compares them (service/window_inputs.h)
 };
 
 // One subscribed topic.
