@@ -61,6 +61,35 @@ TEST(AlarmRemoval, ANormalAlarmToo) {
   EXPECT_FALSE(e.has(r.id));
 }
 
+// A saved state with an alarm this engine has no rule for (the state of a larger hoist):
+// restore() drops it, remove_unconfigured() ends it with one removed transition from its
+// saved state, with an id after every id of the snapshot; the alarms with rules are untouched.
+TEST(AlarmRemoval, ASavedAlarmWithoutARuleEndsWithARemovedTransitionFromItsSavedState) {
+  AlarmRule kept = collision_rule();
+  AlarmRule gone_rule = collision_rule();
+  gone_rule.id = collision_id(5);
+  AlarmEngine larger = engine_with(gone_rule);
+  ASSERT_EQ(larger.update(gone_rule.id, 400, kT0, kSteady).size(), 1u);  // saved active
+  const EngineSnapshot saved = larger.snapshot();
+
+  AlarmEngine e = engine_with(kept);
+  ASSERT_EQ(e.restore(saved).size(), 1u);  // one note: no rule
+  const auto gone = e.remove_unconfigured(saved, kT0 + 10);
+  ASSERT_EQ(gone.size(), 1u);
+  EXPECT_EQ(gone[0].id, gone_rule.id);
+  EXPECT_EQ(gone[0].from, IsaState::kUnackActive);
+  EXPECT_EQ(gone[0].to, IsaState::kNormal);
+  EXPECT_EQ(gone[0].from_severity, Severity::kAlarm);
+  EXPECT_EQ(gone[0].cause, Cause::kRemoved);
+  EXPECT_DOUBLE_EQ(gone[0].t_s, kT0 + 10);
+  EXPECT_EQ(gone[0].event_id, saved.next_event_id);
+  EXPECT_FALSE(e.has(gone_rule.id));
+  EXPECT_TRUE(e.has(kept.id));
+  EXPECT_EQ(e.next_event_id(), gone[0].event_id + 1);
+  // Nothing more to remove once the state saved next is taken.
+  EXPECT_TRUE(e.remove_unconfigured(e.snapshot(), kT0 + 11).empty());
+}
+
 TEST(AlarmOnDelay, ConditionHeldForLessThanTheDelayDoesNotActivate) {
   AlarmRule r = collision_rule();
   r.on_delay_s = 10;
