@@ -34,7 +34,8 @@ constexpr double kTickPeriodS = 0.1;
 constexpr double kStatusPeriodS = 5;
 constexpr std::size_t kMaxMessagesPerIteration = 1000;
 // A prediction busy for longer than this counts as a stuck pipeline: no watchdog pings. One
-// prediction of the paper's hoist takes seconds; this is generous.
+// prediction of the paper's hoist takes seconds; this is generous. SCADA hears of a hung run
+// long before, from daemon/predictor (two prediction intervals, the Monitor's).
 constexpr double kPredictorStuckS = 900;
 
 
@@ -118,7 +119,8 @@ bool Daemon::init(const std::string& config_file, std::string* error, int* exit_
   // a reload ends the alarms it drops; published once the client runs.
   if (saved.status == alarm::StateStore::LoadStatus::kLoaded) {
     monitor_->remove_saved_alarms(saved.snapshot, wall_s(), start_out_);
-    if (!start_out_.empty()) logger_->warn("the saved alarms without a rule here are removed (removed events, retained states cleared)");
+    if (!start_out_.empty())
+      logger_->warn("the saved alarms without a rule here are removed (removed events, retained states cleared)");
   }
 
   // The trip history (docs/history.md), when configured: <state dir>/history.sqlite.
