@@ -39,7 +39,8 @@ constexpr std::size_t kMaxMessagesPerIteration = 1000;
 // daemon/storage: retries and the alarm's check (a failure raises it within this).
 constexpr double kStorageCheckPeriodS = 1;
 // A prediction busy for longer than this counts as a stuck pipeline: no watchdog pings. One
-// prediction of the paper's hoist takes seconds; this is generous.
+// prediction of the paper's hoist takes seconds; this is generous. SCADA hears of a hung run
+// long before, from daemon/predictor (two prediction intervals, the Monitor's).
 constexpr double kPredictorStuckS = 900;
 
 
@@ -101,8 +102,15 @@ bool Daemon::init(const std::string& config_file, std::string* error, int* exit_
   predictor_ = std::make_unique<service::BackgroundPredictor>();
   monitor_ = std::make_unique<service::Monitor>(config_->monitor, *predictor_);
 
-  restore_states();
+  const std::optional<alarm::EngineSnapshot> saved = restore_states();
   monitor_->reserve_event_ids_through(outbox_->max_id());
+  // Saved alarms this configuration has no rule for (a state file of a larger hoist) end as
+  // a reload ends the alarms it drops; published once the client runs.
+  if (saved) {
+    monitor_->remove_saved_alarms(*saved, service_now_s(), start_out_);
+    if (!start_out_.empty())
+      logger_->warn("the saved alarms without a rule here are removed (removed events, retained states cleared)");
+  }
 
   // The trip history (docs/history.md), when configured: <state dir>/history.sqlite.
   if (config_->history.enabled) {
@@ -404,6 +412,7 @@ int Daemon::run() {
     std::vector<OutMessage> more;
     sparkplug_->consume(monitor_->alarm_states(), wall_of(started_s_), more);
   }
+  handle(start_out_, started_s_);
   if (sd_watchdog_enabled(0, &watchdog_usec_) <= 0) watchdog_usec_ = 0;
   tick_timer_ = timers_.add(kTickPeriodS, 0);
   status_timer_ = timers_.add(kStatusPeriodS, started_s_ + kStatusPeriodS);

@@ -39,7 +39,7 @@ std::string utc_stamp() {
 
 }  // namespace
 
-void Daemon::restore_states() {
+std::optional<alarm::EngineSnapshot> Daemon::restore_states() {
   alarm::StateStore::LoadResult saved = store_->load();
   for (int attempt = 1; attempt < kStateReadAttempts && saved.status == alarm::StateStore::LoadStatus::kUnreadable;
        ++attempt) {
@@ -62,7 +62,7 @@ void Daemon::restore_states() {
       }
       for (const auto& note : monitor_->restore_alarms(snapshot)) logger_->warn("alarm state: {}", note);
       logger_->info("restored {} alarm states from {}", saved.snapshot.alarms.size(), store_->file());
-      break;
+      return snapshot;
     }
     case alarm::StateStore::LoadStatus::kMissing:
       logger_->info("no saved alarm states in {}: starting with fresh states", store_->file());
@@ -87,6 +87,7 @@ void Daemon::restore_states() {
       break;
     }
   }
+  return std::nullopt;
 }
 
 void Daemon::open_history(double now_s) {

@@ -37,9 +37,10 @@ using nlohmann::json;
 
 inline constexpr const char* kDaemon = CATENARYD_BINARY;
 inline constexpr auto kWait = 10s;
-// The paper's hoist has 43 alarms (4 ropes, with daemon/commands and daemon/storage); its 16
-// sensor alarms fire after the grace period because no sensor data comes.
-inline constexpr std::size_t kAlarmCount = 43;
+// The paper's hoist has 44 alarms (4 ropes, with daemon/commands, daemon/storage and
+// daemon/predictor); its 16 sensor alarms fire after the grace period because no sensor data
+// comes.
+inline constexpr std::size_t kAlarmCount = 44;
 
 inline json parse(const std::string& s) { return json::parse(s, nullptr, false); }
 

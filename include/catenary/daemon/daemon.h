@@ -108,7 +108,7 @@ class Daemon {
   void save_state();
   std::size_t republish_pending();       // the outbox's pending events not in flight: how many
   // storage.cc: the saved states at start, the history (re)opened, daemon/storage.
-  void restore_states();
+  std::optional<alarm::EngineSnapshot> restore_states();  // the snapshot restored, if any
   void open_history(double now_s);
   std::vector<std::string> storage_problems() const;
   void check_storage(double now_s, std::vector<wire::OutMessage>& out);
@@ -165,6 +165,9 @@ class Daemon {
   std::atomic<std::uint64_t> delivery_failures_{0};
   std::atomic<std::uint64_t> outbox_mark_failures_{0};
   Counters counters_;
+  // What init() found to publish before the client ran (the removal of saved alarms
+  // without a rule): handled at the start of run().
+  std::vector<wire::OutMessage> start_out_;
 
   // The time: the source, and service time (monotonic, from the wall time at start) with the
   // wall clock's steps. The main loop, the timers and the monitor run on service time;
