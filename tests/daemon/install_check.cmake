@@ -45,6 +45,17 @@ foreach(line ${hardening})
     message(FATAL_ERROR "hardening line \"${line}\" missing from a unit")
   endif()
 endforeach()
+# Every line of both units is a section, a comment, empty or a setting (a line the
+# configuration broke in two is none of these: systemd would ignore it).
+foreach(text unit template)
+  string(REPLACE ";" "\\;" lines "${${text}}")  # a ';' in a comment stays in its line
+  string(REPLACE "\n" ";" lines "${lines}")
+  foreach(line IN LISTS lines)
+    if(NOT line STREQUAL "" AND NOT line MATCHES "^[#;[]" AND NOT line MATCHES "^[A-Za-z][A-Za-z0-9-]*=")
+      message(FATAL_ERROR "the installed ${text} has a line that is not a setting: \"${line}\"")
+    endif()
+  endforeach()
+endforeach()
 # The installed example configurations are valid where they lie: their hoist_file resolves.
 foreach(config catenaryd.json north.json)
   execute_process(COMMAND ${PREFIX}/${BIN_DIR}/catenaryd --check-config ${PREFIX}/${CONFIG_DIR}/${config}

@@ -10,9 +10,10 @@ install(TARGETS catenaryd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 set(CATENARY_SYSTEMD_UNIT_DIR "lib/systemd/system" CACHE STRING
     "Where `cmake --install` puts catenaryd.service and catenaryd@.service (relative: under the install prefix)")
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/systemd/hardening.conf)
-file(STRINGS ${PROJECT_SOURCE_DIR}/systemd/hardening.conf _hardening_lines)
-list(FILTER _hardening_lines EXCLUDE REGEX "^##")
-list(JOIN _hardening_lines "\n" CATENARY_UNIT_HARDENING)
+# Read as text, not as a list of lines: a list would break a line at each ';'.
+file(READ ${PROJECT_SOURCE_DIR}/systemd/hardening.conf _hardening)
+string(REGEX REPLACE "(^|\n)##[^\n]*" "" CATENARY_UNIT_HARDENING "${_hardening}")
+string(STRIP "${CATENARY_UNIT_HARDENING}" CATENARY_UNIT_HARDENING)
 string(APPEND CATENARY_UNIT_HARDENING "\n")
 foreach(unit catenaryd.service catenaryd@.service)
   configure_file(${PROJECT_SOURCE_DIR}/systemd/${unit}.in ${PROJECT_BINARY_DIR}/systemd/${unit} @ONLY)
