@@ -8,6 +8,7 @@
 #include <boost/crc.hpp>
 #include <cerrno>
 #include <cstring>
+#include <ctime>
 
 namespace catenary::alarm::durable {
 
@@ -26,6 +27,15 @@ bool write_all(int fd, std::string_view data, int* err) {
     data.remove_prefix(static_cast<size_t>(n));
   }
   return true;
+}
+
+std::string utc_stamp() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y%m%dT%H%M%SZ", &tm);
+  return text;
 }
 
 std::string directory_of(const std::string& file) {

@@ -33,4 +33,7 @@ std::uint32_t crc32(std::string_view data, std::uint32_t crc = 0);
 
 std::string directory_of(const std::string& file);
 
+// The UTC time now as "20261216T195500Z": a name part for the copies kept aside.
+std::string utc_stamp();
+
 }  // namespace catenary::alarm::durable

@@ -137,16 +137,6 @@ std::unique_ptr<Outbox> Outbox::open(const std::string& dir, OutboxOptions optio
 
 namespace {
 
-// "20261216T195500Z": a name part for the copies of a damaged journal, one per damage found.
-std::string utc_stamp() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char text[32];
-  std::strftime(text, sizeof text, "%Y%m%dT%H%M%SZ", &tm);
-  return text;
-}
-
 // The next position after `pos` where a record that checks begins (a record begins a line),
 // or npos.
 std::size_t next_record(std::string_view text, std::size_t pos) {
@@ -205,8 +195,8 @@ bool Outbox::read_journal(std::size_t* found) {
   }
   if (!skipped.empty()) {
     // Kept for a person, with the time in its name: each damage found has its own copy.
-    std::string aside = file_ + ".damaged-" + utc_stamp();
-    for (int n = 2; ::access(aside.c_str(), F_OK) == 0; ++n) aside = file_ + ".damaged-" + utc_stamp() + "-" + std::to_string(n);
+    std::string aside = file_ + ".damaged-" + durable::utc_stamp();
+    for (int n = 2; ::access(aside.c_str(), F_OK) == 0; ++n) aside = file_ + ".damaged-" + durable::utc_stamp() + "-" + std::to_string(n);
     std::string copy_error;
     const std::string kept = durable::replace_file(aside, text, &copy_error)
                                  ? "; the journal as found is kept in " + aside

@@ -1,5 +1,8 @@
 #include "catenary/alarm/state_store.h"
 
+#include <cerrno>
+#include <cstdio>
+
 #include "catenary/alarm/state_file_json.h"
 #include "catenary/json/reader.h"
 #include "durable_file.h"
@@ -48,6 +51,15 @@ StateStore::LoadResult StateStore::load() const {
   r.status = LoadStatus::kLoaded;
   r.snapshot = std::move(*snapshot);
   return r;
+}
+
+std::optional<std::string> StateStore::set_aside_unreadable(std::string* error) const {
+  const std::string aside = file_ + ".unreadable-" + durable::utc_stamp();
+  if (std::rename(file_.c_str(), aside.c_str()) != 0) {
+    if (error) *error = durable::system_error("cannot rename", file_, errno);
+    return std::nullopt;
+  }
+  return aside;
 }
 
 }  // namespace catenary::alarm

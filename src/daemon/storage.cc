@@ -4,7 +4,6 @@
 // the service: the alarms keep being evaluated and published, undelivered events wait in
 // the outbox's memory, and every part is retried until the disk takes it again.
 #include <chrono>
-#include <ctime>
 #include <filesystem>
 #include <thread>
 
@@ -27,15 +26,6 @@ constexpr double kStateReadPauseS = 0.3;
 // A history that cannot be opened is tried again this often (an open costs a schema check:
 // milliseconds).
 constexpr double kHistoryRetryS = 5;
-
-std::string utc_stamp() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char text[32];
-  std::strftime(text, sizeof text, "%Y%m%dT%H%M%SZ", &tm);
-  return text;
-}
 
 }  // namespace
 
@@ -68,13 +58,12 @@ std::optional<alarm::EngineSnapshot> Daemon::restore_states() {
       logger_->info("no saved alarm states in {}: starting with fresh states", store_->file());
       break;
     case alarm::StateStore::LoadStatus::kUnreadable: {
-      // Not corruption: the file is moved (a rename reads nothing), not marked bad, so that
-      // the next save does not replace it and a person can still recover it.
-      const std::string aside = store_->file() + ".unreadable-" + utc_stamp();
-      fs::rename(store_->file(), aside, ec);
+      // Not corruption: the file is moved, not marked bad (StateStore::set_aside_unreadable).
+      std::string why;
+      const auto aside = store_->set_aside_unreadable(&why);
       state_load_problem_ = "the saved alarm states could not be read (" + saved.message +
                             "): started with fresh states; the file is " +
-                            (ec ? "left in place (cannot rename it: " + ec.message() + ")" : "kept as " + aside);
+                            (aside ? "kept as " + *aside : "left in place (" + why + ")");
       logger_->error("{}", *state_load_problem_);
       break;
     }

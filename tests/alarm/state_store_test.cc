@@ -100,6 +100,12 @@ TEST(StateStore, AFileThatCannotBeReadIsUnreadableNotBad) {
   const auto r = store.load();
   EXPECT_EQ(r.status, StateStore::LoadStatus::kUnreadable);
   EXPECT_EQ(r.message.rfind("cannot read " + store.file() + ": ", 0), 0u) << r.message;
+  std::string error;
+  const auto aside = store.set_aside_unreadable(&error);
+  ASSERT_TRUE(aside) << error;
+  EXPECT_EQ(aside->rfind(store.file() + ".unreadable-", 0), 0u) << *aside;
+  EXPECT_TRUE(std::filesystem::is_directory(*aside));  // moved, not copied nor read
+  EXPECT_FALSE(std::filesystem::exists(store.file()));
 }
 
 TEST(StateStore, SaveFailsCleanlyWhenTheDirectoryIsMissing) {

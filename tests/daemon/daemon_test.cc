@@ -79,6 +79,16 @@ class DaemonTest : public ::testing::Test {
   std::string prefix_ = unique_prefix();
 };
 
+// The `removed` event of alarm <type>/<subject> on <prefix>/event/alarm, within kWait.
+std::optional<TestObserver::Received> wait_for_removed(TestObserver& obs, const std::string& prefix,
+                                                      const std::string& type, const std::string& subject) {
+  return obs.wait_for([&](const auto& m) {
+    const json j = parse(m.payload);
+    return m.topic == prefix + "/event/alarm" && j.value("type", "") == type && j.value("subject", "") == subject &&
+           j.value("cause", "") == "removed";
+  }, kWait);
+}
+
 TEST_F(DaemonTest, PublishesStatusRaisesAlarmsTakesAnAckAndSaysOfflineOnStop) {
   MosquittoBroker broker;
   ASSERT_TRUE(broker.start());
@@ -456,11 +466,7 @@ TEST_F(DaemonTest, AReloadThatDropsAlarmsSendsRemovedEventsAndClearsTheirRetaine
   EXPECT_TRUE(d.log_contains("the estimator windows start empty: the new configuration changed the hoist", kWait))
       << d.log();
   auto removed_event = [&](const std::string& type, const std::string& subject) {
-    return obs.wait_for([&](const auto& m) {
-      const json j = parse(m.payload);
-      return m.topic == prefix_ + "/event/alarm" && j.value("type", "") == type && j.value("subject", "") == subject &&
-             j.value("cause", "") == "removed";
-    }, kWait);
+    return wait_for_removed(obs, prefix_, type, subject);
   };
   const auto sensor_gone = removed_event("sensor", "sheave-6-deflection");
   ASSERT_TRUE(sensor_gone) << d.log();
@@ -520,11 +526,7 @@ TEST_F(DaemonTest, AStartOnTheStateOfALargerHoistRemovesTheAlarmsItNoLongerHas) 
   DaemonProcess d({"--config", file}, dir_.file("daemon-four.log"));
   ASSERT_TRUE(d.log_contains("running", kWait)) << d.log();
   auto removed_event = [&](const std::string& type, const std::string& subject) {
-    return obs.wait_for([&](const auto& m) {
-      const json j = parse(m.payload);
-      return m.topic == prefix_ + "/event/alarm" && j.value("type", "") == type && j.value("subject", "") == subject &&
-             j.value("cause", "") == "removed";
-    }, kWait);
+    return wait_for_removed(obs, prefix_, type, subject);
   };
   const auto sensor_gone = removed_event("sensor", "sheave-6-deflection");
   ASSERT_TRUE(sensor_gone) << d.log();

@@ -35,6 +35,10 @@ class StateStore {
   };
   // Never throws; the caller decides what a bad file means (e.g. start fresh, keep it aside).
   LoadResult load() const;
+  // A file load() could not read (kUnreadable) is renamed `alarms.json.unreadable-<UTC time>`:
+  // a rename reads nothing, and the next save does not replace it. The new name, or nullopt
+  // with `error`.
+  std::optional<std::string> set_aside_unreadable(std::string* error) const;
 
  private:
   std::string dir_, file_;
