@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <utility>
 
 #include "catenary/model/natural_frequencies.h"
 #include "catenary/model/resonance.h"
@@ -42,6 +44,31 @@ std::vector<double> band_samples(const HoistParameters& h, const TripProfile& tr
   b.erase(std::unique(b.begin(), b.end(), [](double x, double y) { return std::abs(x - y) <= 1e-9 * std::abs(y); }),
           b.end());
   return b;
+}
+
+std::vector<double> worst_first(std::vector<double> samples, const HoistParameters& h, const TripProfile& trip,
+                                double payload_kg, const std::vector<int>& orders) {
+  const double c = top_speed_m_per_s(trip);
+  const double f_rot = rotation_frequency_hz(c, h.wheel_radius_m);
+  const double p_a = cruise_mean_tension_n(h, trip, payload_kg, 0.5);
+  if (!(f_rot > 0 && p_a > 0)) return samples;
+  auto detuning = [&](double b) {
+    double d = std::numeric_limits<double>::infinity();
+    for (int order : orders) {
+      if (order < 1) continue;
+      const double f_ex = order * f_rot;
+      for (int n = 1; n <= kBandSampleModes; ++n) {
+        const double f = exact_natural_frequency_hz(n, b * p_a, c, h.main_rope_density_kg_per_m, h.catenary_length_m);
+        if (std::isfinite(f)) d = std::min(d, std::abs(f - f_ex) / f_ex);
+      }
+    }
+    return d;
+  };
+  std::vector<std::pair<double, double>> keyed;
+  for (double b : samples) keyed.push_back({detuning(b), b});
+  std::stable_sort(keyed.begin(), keyed.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+  for (size_t i = 0; i < keyed.size(); ++i) samples[i] = keyed[i].second;
+  return samples;
 }
 
 }  // namespace catenary::model

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numeric>
 
@@ -279,7 +280,7 @@ Peak CruiseSolution::peak_of(const Terms& t) const {
                      true, t.unresolved_m, &block_max, kBlock);
 }
 
-Peak CruiseSolution::peak() const {
+std::vector<double> CruiseSolution::mode_bounds() const {
   const int n = static_cast<int>(alpha0_.size());
   // Bound on mode k's whole share of y: |output_k| (|alpha_k(0)| + sum |g| min(T, 2/|a - lambda|)),
   // since |E(a, b, t)| <= min(t, 2/|a - b|) when Re a, Re b <= 0.
@@ -290,6 +291,75 @@ Peak CruiseSolution::peak() const {
     bound[size_t(p.mode)] += magnitude(p.g) * std::min(duration_s_, d > 0 ? 2 / d : duration_s_);
   }
   for (int k = 0; k < n; ++k) bound[size_t(k)] *= magnitude(output_(k));
+  return bound;
+}
+
+double CruiseSolution::bound_m() const {
+  // y = Re sum_j c_j e^{s_j t} + Re sum_r c_r e^{s_r t} t phi1(d_r t) (terms()), so
+  // |y| <= sum |c_j| + sum |c_r| T |phi1| while no exponent grows (Re s <= 0; never so for
+  // zeta >= 0 but for rounding: then there is no bound), with |phi1(x)| <= e^|x| <= 1.0011
+  // for the secular terms' |x| <= kResonantProduct. The free parts of the modes and the
+  // forced responses are summed per exponential (as terms() does, without its vectors), so a
+  // cruise that starts in its steady state is not counted twice.
+  const Eigen::Index n = alpha0_.size();
+  const double T = duration_s_;
+  for (Eigen::Index k = 0; k < n; ++k)
+    if (lambda_(k).real() * T > 1e-9) return std::numeric_limits<double>::infinity();
+  thread_local std::vector<cd> free, forced;
+  free.assign(static_cast<size_t>(n), 0.0);
+  forced.assign(omega_.size(), 0.0);
+  for (Eigen::Index k = 0; k < n; ++k) free[size_t(k)] = alpha0_(k);
+  double sum = 0;
+  const size_t per_order = static_cast<size_t>(2 * n);
+  for (size_t i = 0; i < pairs_.size(); ++i) {
+    const Pair& p = pairs_[i];
+    const cd d = p.a - lambda_(p.mode);
+    const cd o = output_(p.mode);
+    if (std::norm(d) * T * T < kResonantProduct * kResonantProduct) {
+      sum += magnitude(o * p.g) * T * 1.0011;
+      continue;
+    }
+    const cd gd = divide(p.g, d);
+    free[size_t(p.mode)] -= gd;
+    const cd f = o * gd;
+    forced[i / per_order] += i % 2 == 0 ? f : std::conj(f);
+  }
+  for (Eigen::Index k = 0; k < n; ++k) sum += magnitude(output_(k) * free[size_t(k)]);
+  for (size_t i = 0; i < omega_.size(); ++i) sum += magnitude(forced[i] + boundary_[i]);
+  // The terms' own rounding (relative 1e-12 at most, see terms()) must not make the bound fail.
+  return sum * (1 + 1e-9);
+}
+
+void CruiseSolution::sample_displacement(double first, double step, size_t count, std::vector<double>* out) const {
+  const size_t n = static_cast<size_t>(alpha0_.size());
+  const Terms t = terms(std::vector<bool>(n, true), std::vector<bool>(n, true), 0.0);
+  constexpr size_t kResync = 256;  // steps between exact recomputations (rounding 1e-16 a step)
+  std::vector<cd> z(t.c.size()), r(t.c.size()), zr(t.rc.size()), rr(t.rc.size());
+  for (size_t j = 0; j < t.c.size(); ++j) r[j] = std::exp(t.s[j] * step);
+  for (size_t j = 0; j < t.rc.size(); ++j) rr[j] = std::exp(t.rs[j] * step);
+  out->reserve(out->size() + count);
+  for (size_t i = 0; i < count; ++i) {
+    const double time = first + double(i) * step;
+    if (i % kResync == 0) {
+      for (size_t j = 0; j < t.c.size(); ++j) z[j] = t.c[j] * std::exp(t.s[j] * time);
+      for (size_t j = 0; j < t.rc.size(); ++j) zr[j] = t.rc[j] * std::exp(t.rs[j] * time);
+    }
+    double y = 0;
+    for (size_t j = 0; j < z.size(); ++j) {
+      y += z[j].real();
+      z[j] *= r[j];
+    }
+    for (size_t j = 0; j < zr.size(); ++j) {  // rc e^{rs t} t phi1(rd t)
+      y += (zr[j] * time * phi1_small(t.rd[j] * time)).real();
+      zr[j] *= rr[j];
+    }
+    out->push_back(y);
+  }
+}
+
+Peak CruiseSolution::peak() const {
+  const int n = static_cast<int>(alpha0_.size());
+  const std::vector<double> bound = mode_bounds();
   // Relative to the largest share of y: a mode's, or the grooves' own motion at x_out (which
   // is all of y at creep speeds, where the modes hardly move).
   double largest = *std::max_element(bound.begin(), bound.end());

@@ -231,7 +231,7 @@ bool TripPlan::run_newmark(const Phase& ph, double b, Eigen::VectorXd* q, Eigen:
   return true;
 }
 
-FastTripResult TripPlan::run(double b, bool dominant) const {
+FastTripResult TripPlan::run(double b, bool dominant, double floor_m) const {
   FastTripResult r;
   const double slack = 1e-9 * std::max(1.0, b_hi_);
   if (!(b >= b_lo_ - slack && b <= b_hi_ + slack)) {
@@ -320,14 +320,19 @@ FastTripResult TripPlan::run(double b, bool dominant) const {
       in.sheave = &sheave_;
       in.alpha0 = &alpha;
       const CruiseSolution sol(modes, co, length, rho, in);
-      Peak pk = sol.peak();
-      pk.time_s += t0;
-      take(pk, TripPhase::kCruise);
+      // A segment that cannot reach the peak found so far (or the caller's floor) is not
+      // searched: its bound is below it, so the trip's maximum is the same either way.
+      if (!(sol.bound_m() < std::max(floor_m, r.max_abs_displacement_m))) {
+        Peak pk = sol.peak();
+        pk.time_s += t0;
+        take(pk, TripPhase::kCruise);
+      }
       if (dominant) {
         // y every 10 ms on the cruise's own clock.
         const double first = std::ceil((t0 - ph.t0_s) / kSpectrumStepS - 1e-9) * kSpectrumStepS + ph.t0_s;
-        for (double t = first; t < t1 || (s + 1 == segments && t <= t1); t += kSpectrumStepS)
-          spectrum.push_back(sol.displacement_m(t - t0));
+        size_t count = 0;
+        for (double t = first; t < t1 || (s + 1 == segments && t <= t1); t += kSpectrumStepS) ++count;
+        sol.sample_displacement(first - t0, kSpectrumStepS, count, &spectrum);
       }
       alpha = sol.modal_state(in.duration_s);
       if (s + 1 == segments) physical_state(modes, scales[s], alpha, &q, &v);

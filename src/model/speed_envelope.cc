@@ -92,8 +92,11 @@ SpeedEnvelope speed_envelope(const EnvelopeRequest& r) {
   auto band_worst = [&](const EnvelopeCatenary& cat, double c, Load load, std::string* error) -> std::optional<BandWorst> {
     const TripProfile trip = trip_at(r, c);
     const double payload = payload_kg(h, load);
-    const std::vector<double> samples = band_samples(h, trip, payload, cat.imbalance_min, cat.imbalance_max,
-                                                     r.band_points, orders(r.drum, cat.sheave));
+    // Sorted for the plan's band; run the likeliest worst first, so that the others' runs
+    // can skip what cannot reach it.
+    const std::vector<int> present = orders(r.drum, cat.sheave);
+    const std::vector<double> samples =
+        band_samples(h, trip, payload, cat.imbalance_min, cat.imbalance_max, r.band_points, present);
     PlanFailure failure = PlanFailure::kNone;
     const auto eval = TripEvaluator::make(h, trip, payload, r.drum, cat.sheave, r.settings, r.evaluation,
                                           samples.front(), samples.back(), table, error, &failure);
@@ -102,8 +105,8 @@ SpeedEnvelope speed_envelope(const EnvelopeRequest& r) {
       return std::nullopt;
     }
     BandWorst w{-1, 1};
-    for (double b : samples) {
-      const TripEvaluator::Outcome o = eval->run(b);
+    for (double b : worst_first(samples, h, trip, payload, present)) {
+      const TripEvaluator::Outcome o = eval->run(b, std::max(0.0, w.max_m));
       ++env.trips;
       if (!o.ok) {
         *error = o.message;
@@ -190,8 +193,11 @@ SpeedEnvelope speed_envelope(const EnvelopeRequest& r) {
       const auto eval = TripEvaluator::make(h, trip, payload, r.drum, cat.sheave, r.settings, r.evaluation, grid[first],
                                             grid.back(), table, &why, &failure);
       if (!eval) return fail(cat, advisory, why);
+      // Below both limits is all a grid point needs to be shown: its run need not resolve
+      // anything under them.
+      const double floor = std::max(0.0, std::min(r.amplitude_warning_m, collision_limit - neighbour));
       for (size_t i = first; i < grid.size(); ++i) {
-        const TripEvaluator::Outcome o = eval->run(grid[i]);
+        const TripEvaluator::Outcome o = eval->run(grid[i], floor);
         ++env.trips;
         if (!o.ok) return fail(cat, advisory, o.message);
         if (!(o.max_m < r.amplitude_warning_m && o.max_m + neighbour < collision_limit)) safe[k][i] = 0;

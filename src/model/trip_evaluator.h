@@ -54,10 +54,11 @@ class TripEvaluator {
     return e;
   }
 
-  Outcome run(double b) const {
+  // floor_m as TripPlan::run: max_m is exact when >= floor_m (Newmark: always exact).
+  Outcome run(double b, double floor_m = 0) const {
     Outcome o;
     if (plan_) {
-      const FastTripResult r = plan_->run(b);
+      const FastTripResult r = plan_->run(b, false, floor_m);
       o.ok = r.ok;
       o.message = r.message;
       o.max_m = r.max_abs_displacement_m;

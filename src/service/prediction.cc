@@ -167,8 +167,10 @@ PredictionResult predict(const PredictionRequest& r) {
         w.ok = false;
         w.message = "catenary " + std::to_string(cat.catenary) + "#: " + why;
       } else {
-        for (double b : samples) {
-          const model::FastTripResult f = plan->run(b);
+        // The likeliest worst first; then each run needs resolving only what could beat
+        // the worst so far of this catenary (over this trip's band and the trips before).
+        for (double b : model::worst_first(samples, r.hoist, t.trip, t.payload_kg, orders_present(r, cat))) {
+          const model::FastTripResult f = plan->run(b, false, std::max({0.0, w.amplitude_m, best.amplitude_m}));
           ++w.runs;
           if (!f.ok) {
             w.ok = false;

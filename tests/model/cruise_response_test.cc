@@ -195,5 +195,69 @@ TEST(CruiseResponse, PeakIsTheMaximumBetweenSamples) {
   EXPECT_NEAR(p.time_s, at, 2e-3);
 }
 
+
+// y sampled by the recurrence (what the dominant frequency's spectrum takes) is y in closed
+// form at those instants: rounding of 256 products a term between exact restarts, 1e-13 of
+// the peak or so; 1e-9 leaves room and still catches a wrong term or a step off by one.
+// Plucked and forced, damped and undamped, and exactly at resonance (the secular terms).
+TEST(CruiseResponse, SampledDisplacementIsTheClosedForm) {
+  const Span sp{116.5e3, 9.47, 2.25};
+  const GrooveExcitation sheave({{2, 4.53e-3, 0.3}, {1, 1.1e-3, 2.0}, {4, 0.4e-3, -1.0}});
+  const GrooveExcitation drum({{2, 0.18e-3, 0.0}, {3, 0.3e-3, 1.2}});
+  Eigen::VectorXd q0(16), v0(16);
+  for (int j = 0; j < 16; ++j) q0(j) = 0.03 / std::pow(j + 1, 3), v0(j) = -0.2 / std::pow(j + 1, 3);
+  const double tension = 112e3, speed = 9.47;
+  const double f1 = galerkin_natural_frequencies_hz(16, 1, tension, speed, kRho, kLength)[0];
+  const Span resonant{tension, speed, 2 * speed / (2 * pi * f1)};
+  const GrooveExcitation none;
+  std::vector<Closed> cases;
+  cases.push_back(closed_cruise(sp, drum, sheave, 1.7, 20, 0.0, q0, v0));
+  cases.push_back(closed_cruise(sp, drum, sheave, 1.7, 20, 0.02, q0, v0));
+  cases.push_back(closed_cruise(resonant, none, GrooveExcitation({{2, 4.53e-3, 0.0}}), 0.4, 30, 0.0, {}, {}));
+  for (size_t c = 0; c < cases.size(); ++c) {
+    const Closed& sol = cases[c];
+    const double first = 0.013, step = 0.01;
+    const size_t count = size_t(std::floor((sol->duration_s() - first) / step)) + 1;
+    std::vector<double> y{-1.0};  // appended to, not replaced
+    sol->sample_displacement(first, step, count, &y);
+    ASSERT_EQ(y.size(), count + 1) << "case " << c;
+    EXPECT_EQ(y[0], -1.0);
+    const double peak = sol->peak().value_m;
+    double worst = 0;
+    for (size_t i = 0; i < count; ++i)
+      worst = std::max(worst, std::abs(y[i + 1] - sol->displacement_m(first + double(i) * step)));
+    EXPECT_LT(worst, 1e-9 * peak) << "case " << c;
+  }
+}
+
+// The bound holds: no value of y over the cruise (every millisecond, and the peak found) is
+// above it, plucked or from rest, damped or not, at resonance; and it is an amplitude sum,
+// not a loose multiple (within 3x of the peak for these cases).
+TEST(CruiseResponse, BoundIsAboveEveryValue) {
+  const Span sp{116.5e3, 9.47, 2.25};
+  const GrooveExcitation sheave({{2, 4.53e-3, 0.3}, {1, 1.1e-3, 2.0}, {4, 0.4e-3, -1.0}});
+  const GrooveExcitation drum({{2, 0.18e-3, 0.0}, {3, 0.3e-3, 1.2}});
+  Eigen::VectorXd q0(16), v0(16);
+  for (int j = 0; j < 16; ++j) q0(j) = 0.03 / std::pow(j + 1, 3), v0(j) = -0.2 / std::pow(j + 1, 3);
+  const double tension = 112e3, speed = 9.47;
+  const double f1 = galerkin_natural_frequencies_hz(16, 1, tension, speed, kRho, kLength)[0];
+  const Span resonant{tension, speed, 2 * speed / (2 * pi * f1)};
+  const GrooveExcitation none;
+  std::vector<Closed> cases;
+  cases.push_back(closed_cruise(sp, drum, sheave, 1.7, 20, 0.0, q0, v0));
+  cases.push_back(closed_cruise(sp, drum, sheave, 1.7, 20, 0.02, q0, v0));
+  cases.push_back(closed_cruise(sp, drum, sheave, 0.0, 20, 0.0, {}, {}));
+  cases.push_back(closed_cruise(resonant, none, GrooveExcitation({{2, 4.53e-3, 0.0}}), 0.4, 30, 0.0, {}, {}));
+  for (size_t c = 0; c < cases.size(); ++c) {
+    const Closed& sol = cases[c];
+    std::vector<double> y;
+    sol->sample_displacement(0, 1e-3, size_t(sol->duration_s() / 1e-3) + 1, &y);
+    const double bound = sol->bound_m(), peak = sol->peak().value_m;
+    EXPECT_GE(bound, max_abs(y)) << "case " << c;
+    EXPECT_GE(bound, peak) << "case " << c;
+    EXPECT_LT(bound, 3 * peak) << "case " << c;
+  }
+}
+
 }  // namespace
 }  // namespace catenary::model

@@ -172,5 +172,38 @@ TEST(FastTrip, NoExcitationMeansNoVibrationAndBadInputIsAMessage) {
   EXPECT_NE(error.find("critical speed"), std::string::npos) << error;
 }
 
+
+// A floor only spares work: at or above it the trip's maximum (and where it is) is the exact
+// run's, below it the exact maximum is below the floor too. Across the paper's band (and its
+// resonance) with floors around each point's own maximum, and on the second hoist.
+TEST(FastTrip, FloorKeepsTheMaximumExactAboveIt) {
+  for (const Case& c : {paper_case(), second_case()}) {
+    std::string error;
+    const auto plan = TripPlan::make(c.hoist, c.trip, c.payload_kg, c.drum, c.sheave, {}, 0.7, 1.1, &error);
+    ASSERT_TRUE(plan) << error;
+    int pruned_below = 0;
+    for (int i = 0; i <= 8; ++i) {
+      const double b = 0.7 + 0.05 * i;
+      const FastTripResult exact = plan->run(b);
+      ASSERT_TRUE(exact.ok) << exact.message;
+      for (double scale : {0.0, 0.5, 0.999, 1.001, 2.0, 10.0}) {
+        const double floor = scale * exact.max_abs_displacement_m;
+        const FastTripResult f = plan->run(b, false, floor);
+        ASSERT_TRUE(f.ok) << f.message;
+        if (f.max_abs_displacement_m >= floor) {
+          EXPECT_EQ(f.max_abs_displacement_m, exact.max_abs_displacement_m) << "b " << b << " floor " << floor;
+          EXPECT_EQ(f.time_of_max_s, exact.time_of_max_s);
+          EXPECT_EQ(f.phase_of_max, exact.phase_of_max);
+        } else {
+          EXPECT_LT(exact.max_abs_displacement_m, floor) << "b " << b;
+          if (f.max_abs_displacement_m < exact.max_abs_displacement_m) ++pruned_below;
+        }
+      }
+    }
+    // Far above the trip's maximum the cruise is not searched at all: the floor did spare work.
+    EXPECT_GT(pruned_below, 0);
+  }
+}
+
 }  // namespace
 }  // namespace catenary::model

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "catenary/model/band_samples.h"
@@ -157,6 +158,26 @@ TEST(SpeedEnvelope, BadRequestsAreMessages) {
   r = paper_envelope(8, 9, 0.1);
   r.catenaries.clear();
   EXPECT_FALSE(speed_envelope(r).ok);
+}
+
+
+// worst_first only reorders: the same values, and first the one at which f_1 at the
+// cruise's middle meets the sheave's 2nd harmonic (the resonant b band_samples adds).
+TEST(BandSamples, WorstFirstReordersTheResonanceFirst) {
+  const HoistParameters h = testing::paper_hoist();
+  const TripProfile trip{670, 9.47, 0.75, 0.75, TripDirection::kDescending};
+  const std::vector<int> orders{2};
+  const auto samples = band_samples(h, trip, 0, 0.8, 1.0, 7, orders);
+  const auto ordered = worst_first(samples, h, trip, 0, orders);
+  auto sorted = ordered;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_EQ(sorted, samples);
+  const double f_ex = 2 * rotation_frequency_hz(9.47, h.wheel_radius_m);
+  const double b_res = tension_for_frequency_n(1, f_ex, 9.47, h.main_rope_density_kg_per_m, h.catenary_length_m) /
+                       cruise_mean_tension_n(h, trip, 0, 0.5);
+  ASSERT_GT(b_res, 0.8);
+  ASSERT_LT(b_res, 1.0);
+  EXPECT_NEAR(ordered.front(), b_res, 1e-9);
 }
 
 }  // namespace

@@ -22,4 +22,11 @@ inline constexpr int kBandSampleModes = 5;
 std::vector<double> band_samples(const HoistParameters& hoist, const TripProfile& trip, double payload_kg,
                                  double b_lo, double b_hi, int even_points, const std::vector<int>& orders);
 
+// The same b values, the likeliest worst first: by the detuning min |f_n - m f_rot| / (m f_rot)
+// of the cruise's middle (n = 1..kBandSampleModes, m in `orders`), the smallest first. Only
+// an order of evaluation (a band's worst found early lets TripPlan::run skip the segments of
+// the others that cannot reach it); the worst over the band does not depend on it.
+std::vector<double> worst_first(std::vector<double> samples, const HoistParameters& hoist, const TripProfile& trip,
+                                double payload_kg, const std::vector<int>& orders);
+
 }  // namespace catenary::model

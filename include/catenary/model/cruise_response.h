@@ -73,6 +73,16 @@ class CruiseSolution {
   // summed but not resolved by the sampling (the window of candidate peaks widens by twice
   // their bounds, and the Newton steps see them).
   Peak peak() const;
+  // An upper bound on |y| over [0, duration] without sampling: the sum of the magnitudes of
+  // y's exponentials (each mode's free part, each harmonic's forced part with the grooves'
+  // own motion, each secular term at its largest), which holds while no mode grows (Re
+  // lambda_k <= 0). A segment whose bound is below a peak already found elsewhere cannot
+  // hold the trip's maximum.
+  double bound_m() const;
+  // y at first_s + i step_s for i < count (appended to *out), by one exponential per term
+  // and step, each term recomputed exactly every 256 steps: what displacement_m gives at
+  // those instants, for the cost of a few complex multiplies a sample.
+  void sample_displacement(double first_s, double step_s, size_t count, std::vector<double>* out) const;
   static constexpr double kNegligible = 1e-4;
   static constexpr double kResolved = 3e-3;
 
@@ -93,6 +103,7 @@ class CruiseSolution {
     double unresolved_m = 0;                       // bound on the kept modes sampled coarser
   };
   Terms terms(const std::vector<bool>& keep, const std::vector<bool>& resolve, double unresolved_m) const;
+  std::vector<double> mode_bounds() const;  // each mode's whole share of |y|, as in bound_m
   Peak peak_of(const Terms& t) const;
 
   const NormalizedModes* modes_;

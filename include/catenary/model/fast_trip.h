@@ -88,8 +88,11 @@ class TripPlan {
                                       PlanFailure* failure = nullptr);
 
   // The trip for b in [b_lo, b_hi]; with dominant, also the cruise's dominant frequency
-  // (costs a spectrum).
-  FastTripResult run(double imbalance, bool dominant = false) const;
+  // (costs a spectrum). floor_m: the caller needs the maximum only where it reaches floor_m
+  // (the worst of a band so far, a limit): cruise segments whose bound is below it are not
+  // searched. The result's max_abs_displacement_m is exact when >= floor_m; below it, the
+  // trip's maximum is only known to be < floor_m. 0 (the default) is always exact.
+  FastTripResult run(double imbalance, bool dominant = false, double floor_m = 0) const;
 
   const SpeedProfile& speed() const { return speed_; }
   const std::shared_ptr<const ModeTable>& table() const { return table_; }
