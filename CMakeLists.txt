@@ -45,6 +45,8 @@ find_package(PkgConfig REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.11 REQUIRED)
+# The wire format's fast JSON path (payloads, recorded-log lines); libsimdjson-dev.
+find_package(simdjson 3 REQUIRED CONFIG)
 find_package(CLI11 REQUIRED)
 find_package(fmt 9 REQUIRED)
 find_package(Boost REQUIRED COMPONENTS iostreams)

@@ -3,10 +3,13 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <fmt/format.h>
 
 #include "catenary/json/reader.h"
+#include "catenary/wire/detail/decode_paths.h"
+#include "padded_json.h"
 #include "text_scan.h"
 
 namespace catenary::wire {
@@ -196,9 +199,127 @@ Refusal syntax_error(std::string_view text) {
   return {Rejection::kNotJson, "syntax error"};
 }
 
+// The fast path's reading of a payload that the reference would accept, or false (declined).
+// Every check mirrors one of decode_object's, as the condition under which it accepts.
+bool decode_fast(std::string_view payload, const DecodeOptions& o, DecodedPayload& out) {
+  namespace dom = simdjson::dom;
+  if (payload.size() > o.max_payload_bytes || o.max_depth < 2) return false;
+  dom::element root;
+  if (detail::PaddedParser::for_this_thread().parse(payload, root)) return false;
+  dom::object object;
+  if (root.get_object().get(object)) return false;
+  dom::element t0, t, dt, v, seq;
+  bool has_t0 = false, has_t = false, has_dt = false, has_v = false, has_seq = false;
+  // Unknown keys, to find duplicates (nlohmann keeps the last of them, and counts one).
+  std::string_view unknown_keys[8];
+  size_t unknown = 0;
+  for (dom::key_value_pair field : object) {
+    const std::string_view key = field.key;
+    auto take = [&](bool& has, dom::element& slot) {
+      if (has) return false;  // a duplicate: the reference keeps the last one
+      has = true;
+      slot = field.value;
+      return true;
+    };
+    bool fine = true;
+    if (key == "t0") fine = take(has_t0, t0);
+    else if (key == "t") fine = take(has_t, t);
+    else if (key == "dt") fine = take(has_dt, dt);
+    else if (key == "v") fine = take(has_v, v);
+    else if (key == "seq") fine = take(has_seq, seq);
+    else {
+      if (unknown == std::size(unknown_keys)) return false;
+      for (size_t i = 0; i < unknown; ++i)
+        if (unknown_keys[i] == key) return false;
+      unknown_keys[unknown++] = key;
+      if (1 + detail::padded_json_depth(field.value, o.max_depth) > o.max_depth) return false;
+    }
+    if (!fine) return false;
+  }
+  if (has_t0 == has_t || !has_v) return false;
+
+  SampleBlock block;
+  double start = 0;
+  if (!detail::padded_json_number(has_t0 ? t0 : t, start)) return false;
+  if (start < o.min_time_s || start > o.max_time_s) return false;
+  block.t0_s = start;
+
+  dom::array samples;
+  size_t n = 1;
+  if (has_t0) {
+    if (v.get_array().get(samples)) return false;
+    n = samples.size();
+    if (n == 0 || n > o.max_samples) return false;
+    if (n == 0xFFFFFF) return false;  // simdjson's count saturates there: count them instead
+  } else if (v.type() != dom::element_type::NULL_VALUE) {
+    double ignored = 0;
+    if (!detail::padded_json_number(v, ignored)) return false;
+  }
+
+  if (has_dt) {
+    double d = 0;
+    if (!detail::padded_json_number(dt, d)) return false;
+    if (!(d > 0) || d > o.max_dt_s) return false;
+    block.dt_s = d;
+  } else if (n > 1) {
+    return false;
+  }
+  const double t_end = block.t0_s + static_cast<double>(n - 1) * block.dt_s;
+  if (t_end > o.max_time_s) return false;
+
+  if (has_seq) {
+    if (seq.type() == dom::element_type::UINT64) {
+      uint64_t u = 0;
+      if (seq.get_uint64().get(u)) return false;
+      block.seq = u;
+    } else if (seq.type() == dom::element_type::INT64) {
+      int64_t i = 0;
+      if (seq.get_int64().get(i)) return false;
+      // simdjson reads "-0" as the integer 0, which the reference refuses: 0 is declined.
+      if (i <= 0) return false;
+      block.seq = static_cast<uint64_t>(i);
+    } else {
+      return false;  // a fraction, an exponent, or not a number
+    }
+  }
+
+  block.values.resize(n);
+  if (has_t0) {
+    size_t i = 0;
+    for (dom::element x : samples) {
+      if (i == n) return false;
+      if (x.type() != dom::element_type::NULL_VALUE) {
+        double d = 0;
+        if (!detail::padded_json_number(x, d)) return false;
+        block.values[i] = d;
+      }
+      ++i;
+    }
+    if (i != n) return false;
+  } else if (v.type() != dom::element_type::NULL_VALUE) {
+    double d = 0;
+    if (!detail::padded_json_number(v, d)) return false;
+    block.values[0] = d;
+  }
+  out.unknown_fields = unknown;
+  out.block = std::move(block);
+  return true;
+}
+
 }  // namespace
 
-DecodedPayload decode_payload(std::string_view payload, const DecodeOptions& options) noexcept {
+namespace detail {
+
+std::optional<DecodedPayload> decode_payload_fast(std::string_view payload, const DecodeOptions& options) noexcept {
+  try {
+    DecodedPayload out;
+    if (decode_fast(payload, options, out)) return out;
+  } catch (...) {
+  }
+  return std::nullopt;
+}
+
+DecodedPayload decode_payload_reference(std::string_view payload, const DecodeOptions& options) noexcept {
   DecodedPayload out;
   try {
     auto refuse = [&](Rejection reason, std::string detail) {
@@ -243,6 +364,13 @@ DecodedPayload decode_payload(std::string_view payload, const DecodeOptions& opt
     failed.reason = Rejection::kInternalError;
     return failed;
   }
+}
+
+}  // namespace detail
+
+DecodedPayload decode_payload(std::string_view payload, const DecodeOptions& options) noexcept {
+  if (auto fast = detail::decode_payload_fast(payload, options)) return std::move(*fast);
+  return detail::decode_payload_reference(payload, options);
 }
 
 }  // namespace catenary::wire

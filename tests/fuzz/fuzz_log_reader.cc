@@ -1,13 +1,15 @@
 // LogReader over arbitrary bytes (a recorded log), twice: with the default line cap and with
 // a small one (the overlong-line path). Every record read must be writable again and read
 // back the same (format_log_line, the recorder's writer); line numbers only go up; a torn
-// last line is followed by the end.
+// last line is followed by the end. The reader's fast path (simdjson) and its reference path
+// (nlohmann-json, byte by byte) read the same lines, errors included.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <sstream>
 #include <string>
 
+#include "catenary/wire/detail/decode_paths.h"
 #include "catenary/wire/recorded_log.h"
 #include "fuzz_check.h"
 
@@ -35,13 +37,20 @@ void check_round_trip(const catenary::wire::LogRecord& r) {
 }
 
 void read_all(const std::string& bytes, size_t max_line_bytes) {
-  std::istringstream in(bytes);
-  LogReader reader(in, max_line_bytes);
+  std::istringstream in(bytes), in_reference(bytes);
+  LogReader reader(in, max_line_bytes), reference(in_reference, max_line_bytes);
+  catenary::wire::detail::LogReaderAccess::use_reference(reference);
   size_t last_line = 0;
   bool torn = false;
   // Every call consumes at least one line: never more calls than bytes + 1.
   for (size_t calls = 0; calls <= bytes.size() + 1; ++calls) {
     const LogLine l = reader.next();
+    const LogLine r = reference.next();
+    FUZZ_CHECK(l.kind == r.kind && l.line_number == r.line_number && l.error == r.error);
+    FUZZ_CHECK(l.record.topic == r.record.topic && l.record.payload == r.record.payload);
+    FUZZ_CHECK(l.record.retain == r.record.retain);
+    FUZZ_CHECK(l.record.receive_time_s == r.record.receive_time_s ||
+               (std::isnan(l.record.receive_time_s) && std::isnan(r.record.receive_time_s)));
     FUZZ_CHECK(l.line_number >= last_line);
     last_line = l.line_number;
     if (l.kind == LogLine::Kind::kEnd) {

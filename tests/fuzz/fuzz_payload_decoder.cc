@@ -4,12 +4,16 @@
 //  - The input split at '\n' is a stream of payloads on one channel: each accepted block is
 //    pushed, alternately with and without a reference time, and the buffer must stay
 //    ordered and bounded whatever arrives.
+//  - decode_payload (simdjson first) and the reference decoder (nlohmann-json) give the
+//    same result, bit for bit, refusals and their messages included.
+#include <bit>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <string_view>
 
 #include "catenary/ingest/channel_buffer.h"
+#include "catenary/wire/detail/decode_paths.h"
 #include "catenary/wire/payload_decoder.h"
 #include "fuzz_check.h"
 
@@ -37,6 +41,24 @@ void check_decoded(const DecodedPayload& d, const DecodeOptions& o, std::string_
   for (const auto& v : b.values) FUZZ_CHECK(!v || std::isfinite(*v));
 }
 
+bool same(double a, double b) { return std::bit_cast<uint64_t>(a) == std::bit_cast<uint64_t>(b); }
+
+void check_both_paths(const DecodedPayload& d, const DecodeOptions& o, std::string_view payload) {
+  const DecodedPayload r = catenary::wire::detail::decode_payload_reference(payload, o);
+  FUZZ_CHECK(d.ok() == r.ok());
+  FUZZ_CHECK(d.reason == r.reason);
+  FUZZ_CHECK(d.detail == r.detail);
+  FUZZ_CHECK(d.unknown_fields == r.unknown_fields);
+  if (!d.ok() || !r.ok()) return;
+  FUZZ_CHECK(same(d.block->t0_s, r.block->t0_s) && same(d.block->dt_s, r.block->dt_s));
+  FUZZ_CHECK(d.block->seq == r.block->seq);
+  FUZZ_CHECK(d.block->values.size() == r.block->values.size());
+  for (size_t i = 0; i < d.block->values.size(); ++i) {
+    FUZZ_CHECK(d.block->values[i].has_value() == r.block->values[i].has_value());
+    if (d.block->values[i]) FUZZ_CHECK(same(*d.block->values[i], *r.block->values[i]));
+  }
+}
+
 void check_buffer(const ChannelBuffer& buffer, const BufferOptions& o) {
   const auto& s = buffer.samples();
   FUZZ_CHECK(s.size() <= o.max_samples);
@@ -57,7 +79,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view input(reinterpret_cast<const char*>(data), size);
   const DecodeOptions options;
 
-  check_decoded(catenary::wire::decode_payload(input, options), options, input);
+  const DecodedPayload whole = catenary::wire::decode_payload(input, options);
+  check_decoded(whole, options, input);
+  check_both_paths(whole, options, input);
 
   // The input as a stream of payloads, one per line, on one channel.
   BufferOptions buffer_options;
@@ -72,6 +96,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     start = end + 1;
     const DecodedPayload d = catenary::wire::decode_payload(line, options);
     check_decoded(d, options, line);
+    check_both_paths(d, options, line);
     if (!d.ok()) {
       buffer.count_rejection(d.reason);
       continue;

@@ -13,6 +13,10 @@
 
 namespace catenary::wire {
 
+namespace detail {
+struct LogReaderAccess;
+}
+
 struct LogRecord {
   double receive_time_s = 0;  // epoch seconds, the receiver's clock
   std::string topic;
@@ -45,7 +49,11 @@ struct LogLine {
 };
 
 // Reads records one by one. Blank lines are skipped; a trailing '\r' is dropped; keys
-// outside the format are ignored. Lines longer than max_line_bytes are bad lines.
+// outside the format are ignored. Lines longer than max_line_bytes are bad lines (read to
+// their end, never held). The stream is read ahead in chunks of what its buffer holds, so
+// that nothing else should read it while a reader does. Each line is decoded by simdjson
+// and, when that declines (anything unusual, every bad line), by the reference decoder
+// (detail/decode_paths.h).
 class LogReader {
  public:
   explicit LogReader(std::istream& in, size_t max_line_bytes = 1u << 20);
@@ -53,10 +61,16 @@ class LogReader {
   size_t lines_read() const { return line_number_; }
 
  private:
+  friend struct detail::LogReaderAccess;
+  bool fill();                 // reads the next chunk; false at the end
+  void read_line_reference(bool& overlong, bool& newline);  // byte by byte
   std::istream& in_;
   size_t max_line_bytes_;
   size_t line_number_ = 0;
   std::string line_;
+  std::string chunk_;          // read ahead: chunk_[chunk_pos_, chunk_end_) not yet consumed
+  size_t chunk_pos_ = 0, chunk_end_ = 0;
+  bool reference_ = false;     // detail::LogReaderAccess::use_reference
 };
 
 }  // namespace catenary::wire
