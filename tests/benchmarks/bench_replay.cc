@@ -4,7 +4,11 @@
 // same case at 6 m/s. `x_real_time` is the log's duration over the replay's time; the target
 // is >= 1000. Baseline measured in the same run: reading the same log's records and decoding
 // every payload as JSON (what any replay must do at least), so `vs_decode` says how much the
-// estimators, the alarms and the model add on top of that.
+// estimators, the alarms and the model add on top of that. The decoders themselves:
+// BM_DecodeLog is what a replay runs (LogReader and decode_payload, simdjson first),
+// BM_ReferenceDecodeLog the same through the nlohmann-json reference paths only
+// (wire/detail/decode_paths.h), BM_BaselineDecodeLog the reference reader and a bare
+// nlohmann parse of each payload.
 #include <benchmark/benchmark.h>
 
 #include <ostream>
@@ -18,6 +22,8 @@
 #include "catenary/service/replay.h"
 #include "catenary/synth/generator.h"
 #include "catenary/synth/scenario_reader.h"
+#include "catenary/wire/detail/decode_paths.h"
+#include "catenary/wire/payload_decoder.h"
 #include "catenary/wire/recorded_log.h"
 
 namespace {
@@ -91,6 +97,7 @@ void BM_BaselineDecodeLog(benchmark::State& state) {
   for (auto _ : state) {
     std::istringstream in(log.text);
     wire::LogReader reader(in);
+    wire::detail::LogReaderAccess::use_reference(reader);
     size_t n = 0;
     for (wire::LogLine line = reader.next(); line.kind != wire::LogLine::Kind::kEnd; line = reader.next()) {
       if (line.kind != wire::LogLine::Kind::kRecord) continue;
@@ -102,6 +109,38 @@ void BM_BaselineDecodeLog(benchmark::State& state) {
   report(state, log);
 }
 BENCHMARK(BM_BaselineDecodeLog)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// Every record read and its payload decoded into a SampleBlock, through the given paths.
+template <bool kReference>
+void decode_log(benchmark::State& state) {
+  const Log& log = log_of(int(state.range(0)));
+  size_t samples = 0, refused = 0;
+  for (auto _ : state) {
+    std::istringstream in(log.text);
+    wire::LogReader reader(in);
+    if (kReference) wire::detail::LogReaderAccess::use_reference(reader);
+    samples = refused = 0;
+    for (wire::LogLine line = reader.next(); line.kind != wire::LogLine::Kind::kEnd; line = reader.next()) {
+      if (line.kind != wire::LogLine::Kind::kRecord) continue;
+      const wire::DecodedPayload d = kReference ? wire::detail::decode_payload_reference(line.record.payload)
+                                                : wire::decode_payload(line.record.payload);
+      if (d.ok()) samples += d.block->values.size();
+      else ++refused;
+    }
+    benchmark::DoNotOptimize(samples);
+  }
+  report(state, log);
+  state.counters["samples"] = double(samples);
+  state.counters["refused"] = double(refused);
+}
+
+// What a replay's ingestion runs: simdjson first, the reference for what it declines.
+void BM_DecodeLog(benchmark::State& state) { decode_log<false>(state); }
+BENCHMARK(BM_DecodeLog)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// The same through the nlohmann-json reference paths only (before the fast path).
+void BM_ReferenceDecodeLog(benchmark::State& state) { decode_log<true>(state); }
+BENCHMARK(BM_ReferenceDecodeLog)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // The whole pipeline, predictions (and the advisory) inline, as catenaryd --replay.
 void BM_ReplayLog(benchmark::State& state) {
