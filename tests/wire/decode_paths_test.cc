@@ -145,6 +145,8 @@ class PayloadGenerator {
     for (size_t i = 0; i < fields.size(); ++i) out += (i ? "," + ws() : "") + fields[i] + ws();
     out += "}" + ws();
     if (chance(0.01)) out += "x";
+    if (chance(0.01)) out += '\0';
+    if (chance(0.01)) out.insert(out.size() / 2, 1, '\0');
     if (chance(0.01)) out.resize(out.size() / 2);
     return out;
   }
@@ -341,6 +343,9 @@ TEST(DecodePaths, GeneratedLogsReadAlikeOnBothPaths) {
       case 11: line = "{\"t\": 2, \"topic\": \"a\", \"payload\": \"\\ud800\"}"; break;
       case 12: line = "{\"t\": 2, \"topic\": \"a\", \"payload\": \"\\ud83d\\ude00 \\u00e9\"}"; break;
       case 13: line = "[1, 2]"; break;
+      case 14: line += '\0'; break;
+      case 15: line.insert(1, std::string("\0", 1)); break;
+      case 16: line.insert(line.size() - 1, ", \"note\": \"a\\u0000b\", \"q\": 1e-999"); break;
       default: break;
     }
     log += line + (g.chance(0.005) ? "\n\n" : "\n");
