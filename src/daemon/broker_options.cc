@@ -98,6 +98,9 @@ bool complete_client_options(mqtt::Options& o, const config::BrokerConfig& b, co
   for (const auto& f : subscriptions)
     o.subscriptions.push_back({f, 1, !command_filter.empty() && f == command_filter ? mqtt::RetainHandling::kDoNotSend
                                                                                     : mqtt::RetainHandling::kSendOnSubscribe});
+  // Operators' commands end the main loop's wait for its next tick at once (Daemon::run).
+  o.urgent_filters.clear();
+  if (!command_filter.empty()) o.urgent_filters.push_back(command_filter);
   return true;
 }
 

@@ -2,6 +2,7 @@
 
 #include <systemd/sd-daemon.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -441,7 +442,19 @@ int Daemon::run() {
     if (connected_event_.exchange(false)) republish_after_connect();
     take_subacks(out);
 
-    auto msg = client_->pop_message(kPopTimeout);
+    // Wall clock: the inbox is read once per tick (the tick evaluates what came, and each
+    // message keeps its receive time), not on a wakeup per message; an operator's command ends
+    // the wait at once. Event clock: each message as it comes (see below).
+    std::optional<mqtt::Message> msg;
+    if (event_clock) {
+      msg = client_->pop_message(kPopTimeout);
+    } else {
+      const double wait_s = std::clamp(timers_.due_s(tick_timer_) - service_now_s(), 0.0, kTickPeriodS);
+      client_->wait_batch(std::chrono::steady_clock::now() +
+                          std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                              std::chrono::duration<double>(wait_s)));
+      msg = client_->pop_message(std::chrono::milliseconds(0));
+    }
     std::size_t handled = 0;
     for (; msg && handled < kMaxMessagesPerIteration; ++handled) {
       // Event clock: evaluate in event time before each message, as --replay does. The 100 ms

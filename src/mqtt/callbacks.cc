@@ -147,7 +147,16 @@ void MqttClient::Impl::on_message(const mosquitto_message& msg) {
   }
   // Both bounds: a count for many small messages, bytes (topic and payload) for large ones.
   const std::size_t bytes = out.topic.size() + out.payload.size();
+  bool urgent = false;
+  for (const std::string& f : opts.urgent_filters) {
+    bool match = false;
+    if (mosquitto_topic_matches_sub(f.c_str(), topic, &match) == MOSQ_ERR_SUCCESS && match) {
+      urgent = true;
+      break;
+    }
+  }
   std::string full;
+  bool wake = false;
   {
     std::lock_guard lock(inbox_mu);
     if (inbox.size() >= opts.inbox_capacity) {
@@ -159,15 +168,22 @@ void MqttClient::Impl::on_message(const mosquitto_message& msg) {
       inbox.push_back(std::move(out));
       inbox_bytes += bytes;
       counters.messages_in++;
-      inbox_cv.notify_one();
-      return;
+      // A consumer in wait_batch() is woken only for what it asked (its deadline wakes it
+      // for the rest): one wakeup per batch instead of one per message.
+      urgent_arrived = urgent_arrived || urgent;
+      wake = !batch_waiting || urgent || inbox.size() >= opts.batch_wake_messages;
     }
   }
+  // Notified outside the lock: the woken consumer does not block at once on inbox_mu.
+  if (wake) inbox_cv.notify_one();
+  if (full.empty()) return;
   counters.dropped_inbox_full++;
   drop("inbox", std::move(full));
 }
 
 void MqttClient::Impl::on_log(int level, const char* text) {
+  // The library's debug lines (one per packet sent or received) are only copied when traced.
+  if (!(level & (MOSQ_LOG_ERR | MOSQ_LOG_WARNING)) && !logger->should_log(spdlog::level::trace)) return;
   const std::string line = text ? text : "";
   if (level & MOSQ_LOG_ERR) {
     {

@@ -98,6 +98,17 @@ std::optional<Message> MqttClient::pop_message(std::chrono::milliseconds timeout
   return m;
 }
 
+bool MqttClient::wait_batch(std::chrono::steady_clock::time_point deadline) {
+  std::unique_lock lock(impl_->inbox_mu);
+  impl_->batch_waiting = true;
+  impl_->inbox_cv.wait_until(lock, deadline, [&] {
+    return impl_->urgent_arrived || impl_->inbox.size() >= impl_->opts.batch_wake_messages;
+  });
+  impl_->batch_waiting = false;
+  impl_->urgent_arrived = false;
+  return !impl_->inbox.empty();
+}
+
 bool MqttClient::connected() const { return impl_->connected.load(); }
 
 std::uint64_t MqttClient::progress() const { return impl_->progress.value(Clock::now()); }

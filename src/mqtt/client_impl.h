@@ -88,6 +88,8 @@ struct MqttClient::Impl {
   std::condition_variable inbox_cv;
   std::deque<Message> inbox;
   std::size_t inbox_bytes = 0;  // topic and payload bytes of the messages in the inbox
+  bool batch_waiting = false;   // the consumer is in wait_batch(): wake it only when due
+  bool urgent_arrived = false;  // a message on Options::urgent_filters since wait_batch()
 
   // Logging.
   detail::RateLimitedLog rate_limited;

@@ -22,6 +22,8 @@ class TimerSet {
     t.due_s = now_s + t.period_s;
     return true;
   }
+  // When timer `id` is next due.
+  double due_s(std::size_t id) const { return timers_[id].due_s; }
   // Moves timer `id`'s next deadline to one period after now_s.
   void restart(std::size_t id, double now_s) { timers_[id].due_s = now_s + timers_[id].period_s; }
 

@@ -96,6 +96,10 @@ struct Options {
   // at most this often (the first failure and each new reason are logged at once).
   int outage_log_interval_s = 30;
   int loop_timeout_ms = 100;                // one network-loop iteration waits at most this
+  // wait_batch(): messages on these filters end the wait at once (an operator's command);
+  // others wait for the deadline, or until batch_wake_messages of them are in the inbox.
+  std::vector<std::string> urgent_filters;
+  std::size_t batch_wake_messages = 256;
   int stop_timeout_ms = 2000;               // stop() waits this long for "offline" acked
 
   // The Maximum Packet Size the client announces (see packet_overhead_bytes).
@@ -218,6 +222,11 @@ class MqttClient {
 
   // The oldest message of the inbox, waiting up to `timeout`; nullopt when none came.
   std::optional<Message> pop_message(std::chrono::milliseconds timeout);
+  // Waits until `deadline`, or until a message on one of Options::urgent_filters or
+  // Options::batch_wake_messages messages are in the inbox, without waking for each message
+  // (a consumer that handles the inbox on a period: one wakeup per period, not per message).
+  // True when the inbox holds a message; pop_message(0) then takes them.
+  bool wait_batch(std::chrono::steady_clock::time_point deadline);
 
   bool connected() const;
   // Bumped each time the network thread completes one iteration (a loop call, a slice of a
