@@ -49,13 +49,6 @@ size_t ChannelBuffer::lower_bound(double t_s) const {
   return static_cast<size_t>(it - samples_.begin());
 }
 
-std::optional<double> ChannelBuffer::usual_interval_s() const {
-  if (intervals_s_.empty()) return std::nullopt;
-  std::vector<double> sorted(intervals_s_.begin(), intervals_s_.end());
-  std::sort(sorted.begin(), sorted.end());
-  return sorted[sorted.size() / 2];
-}
-
 std::optional<double> ChannelBuffer::sample_interval_s() const {
   return sample_dt_s_ ? sample_dt_s_ : usual_interval_s();
 }
@@ -113,8 +106,12 @@ PushOutcome ChannelBuffer::push(const SampleBlock& block, std::optional<double> 
   out.samples = n;
   if (resync) {
     samples_.clear();
+    groups_.clear();
+    evicted_ = 0;
+    first_group_ = 0;
     gaps_.clear();
     intervals_s_.clear();
+    usual_interval_s_.reset();
     last_seq_.reset();
     last_block_t0_s_.reset();
     last_sample_t_s_.reset();
@@ -153,11 +150,15 @@ PushOutcome ChannelBuffer::push(const SampleBlock& block, std::optional<double> 
   if (last_block_t0_s_) {
     intervals_s_.push_back(t0 - *last_block_t0_s_);
     while (intervals_s_.size() > kIntervalHistory) intervals_s_.pop_front();
+    double sorted[kIntervalHistory];
+    std::copy(intervals_s_.begin(), intervals_s_.end(), sorted);
+    std::sort(sorted, sorted + intervals_s_.size());
+    usual_interval_s_ = sorted[intervals_s_.size() / 2];
   }
   if (block.dt_s > 0) sample_dt_s_ = block.dt_s;
 
   for (size_t i = 0; i < n; ++i) {
-    samples_.push_back({t0 + static_cast<double>(i) * block.dt_s, block.values[i]});
+    store({t0 + static_cast<double>(i) * block.dt_s, block.values[i]});
     if (!block.values[i]) ++counters_.null_samples;
   }
   last_sample_t_s_ = t_end;
@@ -172,9 +173,66 @@ PushOutcome ChannelBuffer::push(const SampleBlock& block, std::optional<double> 
 
 void ChannelBuffer::evict() {
   const double oldest_kept = *last_sample_t_s_ - options_.horizon_s;
-  while (!samples_.empty() && samples_.front().t_s < oldest_kept) samples_.pop_front();
-  while (samples_.size() > options_.max_samples) samples_.pop_front();
+  while (!samples_.empty() && samples_.front().t_s < oldest_kept) pop_oldest();
+  while (samples_.size() > options_.max_samples) pop_oldest();
   while (!gaps_.empty() && gaps_.front().t_s < oldest_kept) gaps_.pop_front();
+}
+
+void ChannelBuffer::store(const Sample& s) {
+  const uint64_t g = (evicted_ + samples_.size()) / kSummaryGroup;
+  samples_.push_back(s);
+  if (groups_.empty() || g != first_group_ + groups_.size() - 1) {  // not the newest group's
+    if (groups_.empty()) first_group_ = g;
+    groups_.emplace_back();
+  }
+  Group& group = groups_.back();
+  if (!s.value) {
+    ++group.nulls;
+    return;
+  }
+  const double v = *s.value;
+  group.lo = group.present == 0 ? v : std::min(group.lo, v);
+  group.hi = group.present == 0 ? v : std::max(group.hi, v);
+  ++group.present;
+}
+
+void ChannelBuffer::pop_oldest() {
+  samples_.pop_front();
+  ++evicted_;
+  while (!groups_.empty() && (first_group_ + 1) * kSummaryGroup <= evicted_) groups_.pop_front(), ++first_group_;
+}
+
+WindowSummary ChannelBuffer::summary(size_t first, size_t last) const {
+  WindowSummary w;
+  last = std::min(last, samples_.size());
+  if (first >= last) return w;
+  // In order, so that among equal extremes the first is kept, as one pass would.
+  const auto add_value = [&](double lo, double hi, size_t present) {
+    w.lo = w.present == 0 ? lo : std::min(w.lo, lo);
+    w.hi = w.present == 0 ? hi : std::max(w.hi, hi);
+    w.present += present;
+  };
+  const auto scan = [&](uint64_t from, uint64_t to) {  // global indices
+    for (uint64_t g = from; g < to; ++g) {
+      const Sample& s = samples_[size_t(g - evicted_)];
+      if (s.value) add_value(*s.value, *s.value, 1);
+      else ++w.nulls;
+    }
+  };
+  const uint64_t a = evicted_ + first, b = evicted_ + last;
+  const uint64_t full_from = (a + kSummaryGroup - 1) / kSummaryGroup, full_to = b / kSummaryGroup;
+  if (full_from >= full_to) {
+    scan(a, b);
+    return w;
+  }
+  scan(a, full_from * kSummaryGroup);
+  for (uint64_t g = full_from; g < full_to; ++g) {
+    const Group& group = groups_[size_t(g - first_group_)];
+    w.nulls += group.nulls;
+    if (group.present > 0) add_value(group.lo, group.hi, group.present);
+  }
+  scan(full_to * kSummaryGroup, b);
+  return w;
 }
 
 }  // namespace catenary::ingest

@@ -95,13 +95,15 @@ ChannelHealth evaluate_health(const ChannelBuffer& buffer, ChannelId channel,
 
   {  // gapped
     const double w0 = last - o.gap_window_s;
-    uint64_t stored = 0, nulls = 0, lost = 0, seq_jumps = 0, time_gaps = 0;
-    for (size_t i = buffer.lower_bound(w0); i < samples.size(); ++i) {
-      ++stored;
-      if (!samples[i].value) ++nulls;
-    }
-    for (const GapEvent& g : buffer.gap_events()) {
-      if (g.t_s < w0) continue;
+    uint64_t lost = 0, seq_jumps = 0, time_gaps = 0;
+    const size_t first = buffer.lower_bound(w0);
+    const uint64_t stored = samples.size() - first, nulls = buffer.summary(first, samples.size()).nulls;
+    // The events are in time order (a block's start, and blocks start later and later).
+    const auto& gaps = buffer.gap_events();
+    const auto from = std::lower_bound(gaps.begin(), gaps.end(), w0,
+                                       [](const GapEvent& g, double t) { return g.t_s < t; });
+    for (auto it = from; it != gaps.end(); ++it) {
+      const GapEvent& g = *it;
       lost += g.lost_samples;
       seq_jumps += g.seq_jump ? 1 : 0;
       time_gaps += g.time_gap ? 1 : 0;
@@ -124,15 +126,9 @@ ChannelHealth evaluate_health(const ChannelBuffer& buffer, ChannelId channel,
     // so that a stream younger than the window is not judged.
     const double half_dt = 0.5 * buffer.sample_interval_s().value_or(0);
     if (samples.front().t_s <= w0 + half_dt) {
-      size_t present = 0;
-      double lo = 0, hi = 0;
-      for (size_t i = buffer.lower_bound(w0); i < samples.size(); ++i) {
-        if (!samples[i].value) continue;
-        const double v = *samples[i].value;
-        lo = present == 0 ? v : std::min(lo, v);
-        hi = present == 0 ? v : std::max(hi, v);
-        ++present;
-      }
+      const WindowSummary w = buffer.summary(buffer.lower_bound(w0), samples.size());
+      const size_t present = w.present;
+      const double lo = w.lo, hi = w.hi;
       if (present >= o.stuck_min_samples && hi - lo <= o.stuck_tolerance) {
         problem(HealthProblemKind::kStuck,
                 "value stuck at " + num(lo) + " " + unit + " for " + num(o.stuck_window_s) + " s",
@@ -144,7 +140,11 @@ ChannelHealth evaluate_health(const ChannelBuffer& buffer, ChannelId channel,
   {  // out of range: the value farthest outside the range in the window
     const double w0 = last - o.range_window_s;
     double worst = 0, excess = 0;
-    for (size_t i = buffer.lower_bound(w0); i < samples.size(); ++i) {
+    const size_t first = buffer.lower_bound(w0);
+    // The window's extremes say whether any value lies outside; only then is it searched.
+    const WindowSummary w = buffer.summary(first, samples.size());
+    const bool outside = w.present > 0 && (w.hi > o.max_value || w.lo < o.min_value);
+    for (size_t i = outside ? first : samples.size(); i < samples.size(); ++i) {
       if (!samples[i].value) continue;
       const double v = *samples[i].value;
       const double e = v > o.max_value ? v - o.max_value : v < o.min_value ? o.min_value - v : 0;

@@ -8,7 +8,7 @@ endfunction()
 
 catenary_benchmark(bench_model SOURCES bench_model.cc LIBS catenary::model)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench_estimators.cc)
-  catenary_benchmark(bench_estimators SOURCES bench_estimators.cc LIBS catenary::estimate)
+  catenary_benchmark(bench_estimators SOURCES bench_estimators.cc LIBS catenary::estimate catenary::ingest)
 endif()
 # A bundled scenario's log through the whole pipeline (service::replay_log) against decoding it.
 catenary_benchmark(bench_replay SOURCES bench_replay.cc LIBS catenary::service catenary::synth nlohmann_json::nlohmann_json)

@@ -18,6 +18,7 @@
 #include "catenary/estimate/rotation_tracker.h"
 #include "catenary/estimate/tension_estimator.h"
 #include "catenary/estimate/trip_detector.h"
+#include "catenary/ingest/health.h"
 #include "catenary/model/speed_profile.h"
 #include "../estimate/reference_harmonic_fit.h"
 
@@ -247,6 +248,64 @@ void BM_FallbackState(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * kSpeedPerBlock);
 }
 BENCHMARK(BM_FallbackState);
+
+// Sensor health of one 500 Hz deflection channel (60 s stored, 0.1 s blocks) once per
+// publish: evaluate_health, whose windows (gap 10 s, stuck 2 s, range 1 s) are read from the
+// buffer's per-group summaries, against the baseline measured in the same run, one pass
+// over each window's samples as evaluate_health did before. Items are evaluations.
+catenary::ingest::ChannelBuffer health_buffer() {
+  using namespace catenary::ingest;
+  ChannelBuffer b;
+  for (int k = 0; k < 650; ++k) {
+    SampleBlock block;
+    block.t0_s = 1765650000.0 + k * kBlockS, block.dt_s = 1 / kDeflectionHz;
+    for (double v : blocks().e[std::size_t(k) % blocks().e.size()]) block.values.emplace_back(v);
+    b.push(block, std::nullopt);
+  }
+  return b;
+}
+void BM_HealthEvaluate(benchmark::State& state) {
+  using namespace catenary::ingest;
+  const ChannelBuffer b = health_buffer();
+  const HealthOptions o = HealthOptions::defaults();
+  const ChannelId channel{ChannelKind::kSheaveDeflection, 1};
+  const double t = *b.latest_time_s() + 0.05;
+  for (auto _ : state) benchmark::DoNotOptimize(evaluate_health(b, channel, o.of(channel.kind), t));
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_HealthEvaluate);
+void BM_BaselineHealthDirectPass(benchmark::State& state) {
+  using namespace catenary::ingest;
+  const ChannelBuffer b = health_buffer();
+  const KindHealthOptions o = HealthOptions::defaults().of(ChannelKind::kSheaveDeflection);
+  const auto& samples = b.samples();
+  const double last = *b.latest_time_s();
+  for (auto _ : state) {
+    std::uint64_t stored = 0, nulls = 0;
+    for (std::size_t i = b.lower_bound(last - o.gap_window_s); i < samples.size(); ++i) {
+      ++stored;
+      if (!samples[i].value) ++nulls;
+    }
+    std::size_t present = 0;
+    double lo = 0, hi = 0;
+    for (std::size_t i = b.lower_bound(last - o.stuck_window_s); i < samples.size(); ++i) {
+      if (!samples[i].value) continue;
+      const double v = *samples[i].value;
+      lo = present == 0 ? v : std::min(lo, v), hi = present == 0 ? v : std::max(hi, v);
+      ++present;
+    }
+    double excess = 0;
+    for (std::size_t i = b.lower_bound(last - o.range_window_s); i < samples.size(); ++i) {
+      if (!samples[i].value) continue;
+      const double v = *samples[i].value;
+      excess = std::max(excess, v > o.max_value ? v - o.max_value : v < o.min_value ? o.min_value - v : 0);
+    }
+    benchmark::DoNotOptimize(stored + nulls + present);
+    benchmark::DoNotOptimize(lo + hi + excess);
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_BaselineHealthDirectPass);
 
 }  // namespace
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 namespace catenary::ingest {
 namespace {
@@ -192,6 +193,60 @@ TEST(BufferOptions, InvalidOptionsAreNamed) {
   o.horizon_s = 0;
   EXPECT_FALSE(o.valid(&error));
   EXPECT_NE(error.find("horizon_s"), std::string::npos);
+}
+
+// summary() against one pass over the same samples, for ranges of every kind (inside one
+// group, across groups, the whole buffer), while samples are evicted by the horizon and by
+// max_samples, and after a resync clears the buffer.
+WindowSummary direct_summary(const ChannelBuffer& b, size_t first, size_t last) {
+  WindowSummary w;
+  for (size_t i = first; i < last; ++i) {
+    const Sample& s = b.samples()[i];
+    if (!s.value) {
+      ++w.nulls;
+      continue;
+    }
+    w.lo = w.present == 0 ? *s.value : std::min(w.lo, *s.value);
+    w.hi = w.present == 0 ? *s.value : std::max(w.hi, *s.value);
+    ++w.present;
+  }
+  return w;
+}
+
+TEST(ChannelBuffer, SummaryEqualsOnePassOverTheSamples) {
+  BufferOptions o;
+  o.horizon_s = 3;
+  o.max_samples = 700;
+  ChannelBuffer b(o);
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> size(1, 90), pick(0, 99);
+  std::normal_distribution<double> noise(0, 1);
+  double t = kT;
+  const double dt = 0.002;
+  for (int k = 0; k < 400; ++k) {
+    std::vector<std::optional<double>> v(size_t(size(rng)));
+    for (auto& x : v) {
+      const int p = pick(rng);
+      if (p < 5) x = std::nullopt;
+      else if (p < 15) x = 0.0;  // ties (and a constant stretch)
+      else x = std::round(noise(rng) * 4) / 4;
+    }
+    if (k == 250) t += 100;  // a jump ahead: a new stretch, the old samples leave at once
+    ASSERT_TRUE(b.push(block(t, dt, v), std::nullopt).accepted);
+    t += double(v.size()) * dt;
+    const size_t n = b.size();
+    std::uniform_int_distribution<size_t> index(0, n);
+    for (int q = 0; q < 6; ++q) {
+      size_t first = index(rng), last = index(rng);
+      if (q == 0) first = 0, last = n;
+      if (first > last) std::swap(first, last);
+      const WindowSummary got = b.summary(first, last), want = direct_summary(b, first, last);
+      ASSERT_EQ(got.present, want.present) << k << " [" << first << ", " << last << ")";
+      ASSERT_EQ(got.nulls, want.nulls);
+      ASSERT_EQ(got.lo, want.lo);
+      ASSERT_EQ(got.hi, want.hi);
+    }
+  }
 }
 
 }  // namespace

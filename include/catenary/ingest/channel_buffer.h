@@ -46,6 +46,13 @@ struct GapEvent {
 };
 
 // What happened to one pushed block.
+// What the stored samples [first, last) hold, for health (ChannelBuffer::summary).
+struct WindowSummary {
+  size_t present = 0;  // samples with a value
+  size_t nulls = 0;    // samples marked missing
+  double lo = 0, hi = 0;  // least and greatest present value (0 when none): the first of equal ones
+};
+
 struct PushOutcome {
   bool accepted = false;
   Rejection reason = Rejection::kInternalError;  // meaningful only when !accepted
@@ -87,11 +94,16 @@ class ChannelBuffer {
   size_t lower_bound(double t_s) const;
   // The usual spacing between the starts of consecutive accepted blocks (the message
   // interval in event time): the median of the last few, nullopt before the second block.
-  std::optional<double> usual_interval_s() const;
+  std::optional<double> usual_interval_s() const { return usual_interval_s_; }
   // The sample spacing of the latest block with more than one sample (or the usual
   // interval for single-sample streams); nullopt while unknown.
   std::optional<double> sample_interval_s() const;
   const std::deque<GapEvent>& gap_events() const { return gaps_; }
+  // The counts and extremes of the stored samples [first, last) (indices into samples()),
+  // the same as one pass over them, from per-group summaries of kSummaryGroup samples:
+  // O(last - first) / kSummaryGroup + 2 kSummaryGroup, so health costs little per evaluation.
+  WindowSummary summary(size_t first, size_t last) const;
+  static constexpr size_t kSummaryGroup = 32;
   const IngestCounters& counters() const { return counters_; }
   const BufferOptions& options() const { return options_; }
 
@@ -103,6 +115,8 @@ class ChannelBuffer {
   PushOutcome refuse(Rejection reason);
   bool continues_run(double t0_s, double t_end_s, double dt_s);
   void evict();
+  void store(const Sample& s);
+  void pop_oldest();
 
   BufferOptions options_;
   std::deque<Sample> samples_;
@@ -115,6 +129,17 @@ class ChannelBuffer {
   std::optional<double> sample_dt_s_;
   static constexpr size_t kIntervalHistory = 15;
   std::deque<double> intervals_s_;
+  std::optional<double> usual_interval_s_;  // the median of intervals_s_, kept as they change
+  // Summaries of the samples by global index g (samples_[i] is g = evicted_ + i), one per
+  // kSummaryGroup consecutive g; groups_.front() is group first_group_. The oldest may
+  // count samples already evicted: summary() reads only groups wholly inside its range.
+  struct Group {
+    double lo = 0, hi = 0;
+    uint32_t present = 0, nulls = 0;
+  };
+  std::deque<Group> groups_;
+  uint64_t evicted_ = 0;
+  uint64_t first_group_ = 0;
   // The run of refused blocks that may be a clock step.
   struct Run {
     double start_s = 0, end_s = 0;
