@@ -266,31 +266,21 @@ HarmonicEstimate HarmonicEstimator::estimate(const RotationTracker& rotation) {
 namespace {
 
 // The keep smallest (ascending) and keep largest (descending) values of the samples
-// [first, last), keep <= their count, in one pass with a bounded heap per side: after the
-// first keep, a value enters a heap only when it beats its top, which for samples in any
-// order happens about keep ln(m / keep) times, so the pass is nearly branch-predictable.
+// [first, last), keep <= their count: the values copied once into `x`, then two selections
+// (nth_element, linear on average whatever the order of the samples) and a sort of each
+// selected end. The lists, as multisets sorted, do not depend on how they were selected.
 template <typename It>
-void extremes(It first, It last, std::size_t keep, std::vector<double>& low, std::vector<double>& high) {
-  low.clear(), high.clear();
-  auto it = first;
-  for (std::size_t i = 0; i < keep; ++i, ++it) low.push_back(it->value), high.push_back(it->value);
-  std::make_heap(low.begin(), low.end());                    // greatest of the smallest on top
-  std::make_heap(high.begin(), high.end(), std::greater<>()); // least of the largest on top
-  for (; it != last; ++it) {
-    const double v = it->value;
-    if (v < low.front()) {
-      std::pop_heap(low.begin(), low.end());
-      low.back() = v;
-      std::push_heap(low.begin(), low.end());
-    }
-    if (v > high.front()) {  // not `else`: when keep > m / 2 the two lists overlap
-      std::pop_heap(high.begin(), high.end(), std::greater<>());
-      high.back() = v;
-      std::push_heap(high.begin(), high.end(), std::greater<>());
-    }
-  }
-  std::sort_heap(low.begin(), low.end());                     // ascending
-  std::sort_heap(high.begin(), high.end(), std::greater<>()); // descending
+void extremes(It first, It last, std::size_t keep, std::vector<double>& x, std::vector<double>& low,
+              std::vector<double>& high) {
+  x.clear();
+  for (auto it = first; it != last; ++it) x.push_back(it->value);
+  const auto m = std::ptrdiff_t(x.size()), k = std::ptrdiff_t(keep);
+  if (k < m) std::nth_element(x.begin(), x.begin() + k, x.end());
+  low.assign(x.begin(), x.begin() + k);
+  std::sort(low.begin(), low.end());                          // ascending
+  if (k < m) std::nth_element(x.begin(), x.begin() + (m - k), x.end());
+  high.assign(x.begin() + (m - k), x.end());
+  std::sort(high.begin(), high.end(), std::greater<>());     // descending
 }
 
 // The rank-th (0-based) value of the union of sorted lists (ascending for sign = +1, the
@@ -356,7 +346,8 @@ DeflectionAmplitude HarmonicEstimator::chunk_deflection() {
   const auto rank_hi = std::size_t(std::lround((1 - q) * double(total - 1)));
   const std::size_t need_low = rank_lo + 1, need_high = total - rank_hi;
   const std::size_t need = std::max(need_low, need_high);
-  std::vector<const Chunk*> lists;
+  std::vector<const Chunk*>& lists = scratch_lists_;
+  lists.clear();
   for (Chunk& c : chunks_) {
     const std::size_t m = in_window(c);
     if (m == 0) continue;
@@ -365,13 +356,13 @@ DeflectionAmplitude HarmonicEstimator::chunk_deflection() {
       // A quarter more than needed now, so a slowly growing window does not retake them.
       const std::size_t keep = std::min(m, need + need / 4 + 2);
       const auto first = std::lower_bound(w.begin(), w.end(), c.t_first_s, before);
-      extremes(first, first + std::ptrdiff_t(m), keep, c.low, c.high);
+      extremes(first, first + std::ptrdiff_t(m), keep, scratch_values_, c.low, c.high);
       c.extremes_of = m;
     }
     lists.push_back(&c);
   }
-  std::vector<double> heads;
-  std::vector<std::size_t> next;
+  std::vector<double>& heads = scratch_heads_;
+  std::vector<std::size_t>& next = scratch_next_;
   const double low = merged_rank(lists, &Chunk::low, rank_lo, 1.0, heads, next);
   const double high = merged_rank(lists, &Chunk::high, total - 1 - rank_hi, -1.0, heads, next);
   d.amplitude_mm = 0.5 * (high - low);

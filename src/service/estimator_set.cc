@@ -147,7 +147,8 @@ void EstimatorSet::feed(ingest::ChannelId channel, const ingest::ChannelBuffer& 
   const auto& samples = buffer.samples();
   new_samples = std::min(new_samples, samples.size());
   const size_t first = samples.size() - new_samples;
-  std::vector<double> run;
+  std::vector<double>& run = run_;  // reused: no allocation per block
+  run.clear();
   double run_t0 = 0, run_dt = 0;
   auto flush = [&] {
     if (run.empty()) return;

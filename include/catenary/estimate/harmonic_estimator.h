@@ -117,6 +117,9 @@ class HarmonicEstimator {
   std::optional<double> accumulated_to_s_; // last sample already in chunks_
   double e_ref_mm_ = 0;                    // subtracted from e: keeps sum y^2 small
   std::vector<double> scratch_t_, scratch_e_, scratch_theta_;  // reused: no allocation per publish
+  std::vector<double> scratch_values_, scratch_heads_;         // chunk_deflection's, likewise
+  std::vector<std::size_t> scratch_next_;
+  std::vector<const Chunk*> scratch_lists_;
 };
 
 // Half the robust peak-to-peak of the values, (Q(1 - q) - Q(q)) / 2.

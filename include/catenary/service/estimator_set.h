@@ -113,6 +113,7 @@ class EstimatorSet {
   // Per catenary, (t, |y|) candidates for the window's maximum (a monotonic deque).
   std::vector<std::deque<std::pair<double, double>>> transverse_;
   Estimates estimates_;
+  std::vector<double> run_;  // feed()'s run of present values
 };
 
 }  // namespace catenary::service
