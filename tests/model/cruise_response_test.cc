@@ -196,11 +196,10 @@ TEST(CruiseResponse, PeakIsTheMaximumBetweenSamples) {
 }
 
 
-// y sampled by the recurrence (what the dominant frequency's spectrum takes) is y in closed
-// form at those instants: rounding of 256 products a term between exact restarts, 1e-13 of
-// the peak or so; 1e-9 leaves room and still catches a wrong term or a step off by one.
-// Plucked and forced, damped and undamped, and exactly at resonance (the secular terms).
-TEST(CruiseResponse, SampledDisplacementIsTheClosedForm) {
+// Cruises of the paper's span for the sampling and the bound: plucked and forced (three
+// harmonics on both grooves), undamped and damped; forced from rest; and from rest exactly
+// at resonance (the sheave's 2nd harmonic on the Galerkin f1: the secular terms).
+std::vector<Closed> sample_cruises() {
   const Span sp{116.5e3, 9.47, 2.25};
   const GrooveExcitation sheave({{2, 4.53e-3, 0.3}, {1, 1.1e-3, 2.0}, {4, 0.4e-3, -1.0}});
   const GrooveExcitation drum({{2, 0.18e-3, 0.0}, {3, 0.3e-3, 1.2}});
@@ -209,11 +208,20 @@ TEST(CruiseResponse, SampledDisplacementIsTheClosedForm) {
   const double tension = 112e3, speed = 9.47;
   const double f1 = galerkin_natural_frequencies_hz(16, 1, tension, speed, kRho, kLength)[0];
   const Span resonant{tension, speed, 2 * speed / (2 * pi * f1)};
-  const GrooveExcitation none;
   std::vector<Closed> cases;
   cases.push_back(closed_cruise(sp, drum, sheave, 1.7, 20, 0.0, q0, v0));
   cases.push_back(closed_cruise(sp, drum, sheave, 1.7, 20, 0.02, q0, v0));
-  cases.push_back(closed_cruise(resonant, none, GrooveExcitation({{2, 4.53e-3, 0.0}}), 0.4, 30, 0.0, {}, {}));
+  cases.push_back(closed_cruise(sp, drum, sheave, 0.0, 20, 0.0, {}, {}));
+  cases.push_back(closed_cruise(resonant, GrooveExcitation(), GrooveExcitation({{2, 4.53e-3, 0.0}}), 0.4, 30, 0.0, {}, {}));
+  return cases;
+}
+
+// y sampled by the recurrence (what the dominant frequency's spectrum takes) is y in closed
+// form at those instants: rounding of 256 products a term between exact restarts, 1e-13 of
+// the peak or so; 1e-9 leaves room and still catches a wrong term or a step off by one.
+// On every case of sample_cruises().
+TEST(CruiseResponse, SampledDisplacementIsTheClosedForm) {
+  const std::vector<Closed> cases = sample_cruises();
   for (size_t c = 0; c < cases.size(); ++c) {
     const Closed& sol = cases[c];
     const double first = 0.013, step = 0.01;
@@ -231,23 +239,10 @@ TEST(CruiseResponse, SampledDisplacementIsTheClosedForm) {
 }
 
 // The bound holds: no value of y over the cruise (every millisecond, and the peak found) is
-// above it, plucked or from rest, damped or not, at resonance; and it is an amplitude sum,
-// not a loose multiple (within 3x of the peak for these cases).
+// above it, on every case of sample_cruises(); and it is an amplitude sum, not a loose
+// multiple (within 3x of the peak for these cases).
 TEST(CruiseResponse, BoundIsAboveEveryValue) {
-  const Span sp{116.5e3, 9.47, 2.25};
-  const GrooveExcitation sheave({{2, 4.53e-3, 0.3}, {1, 1.1e-3, 2.0}, {4, 0.4e-3, -1.0}});
-  const GrooveExcitation drum({{2, 0.18e-3, 0.0}, {3, 0.3e-3, 1.2}});
-  Eigen::VectorXd q0(16), v0(16);
-  for (int j = 0; j < 16; ++j) q0(j) = 0.03 / std::pow(j + 1, 3), v0(j) = -0.2 / std::pow(j + 1, 3);
-  const double tension = 112e3, speed = 9.47;
-  const double f1 = galerkin_natural_frequencies_hz(16, 1, tension, speed, kRho, kLength)[0];
-  const Span resonant{tension, speed, 2 * speed / (2 * pi * f1)};
-  const GrooveExcitation none;
-  std::vector<Closed> cases;
-  cases.push_back(closed_cruise(sp, drum, sheave, 1.7, 20, 0.0, q0, v0));
-  cases.push_back(closed_cruise(sp, drum, sheave, 1.7, 20, 0.02, q0, v0));
-  cases.push_back(closed_cruise(sp, drum, sheave, 0.0, 20, 0.0, {}, {}));
-  cases.push_back(closed_cruise(resonant, none, GrooveExcitation({{2, 4.53e-3, 0.0}}), 0.4, 30, 0.0, {}, {}));
+  const std::vector<Closed> cases = sample_cruises();
   for (size_t c = 0; c < cases.size(); ++c) {
     const Closed& sol = cases[c];
     std::vector<double> y;
