@@ -3,8 +3,8 @@
 // paper-fault.json, synthesised once, about 207 s of sensor data at the paper's rates) and the
 // same case at 6 m/s. `x_real_time` is the log's duration over the replay's time; the target
 // is >= 1000. Baseline measured in the same run: reading the same log's records and decoding
-// every payload as JSON (what any replay must do at least), so `vs_decode` says how much the
-// estimators, the alarms and the model add on top of that. The decoders themselves:
+// every payload as JSON (what any replay must do at least): BM_ReplayLog's time over
+// BM_BaselineDecodeLog's says how much the estimators, the alarms and the model add on top. The decoders themselves:
 // BM_DecodeLog is what a replay runs (LogReader and decode_payload, simdjson first),
 // BM_ReferenceDecodeLog the same through the nlohmann-json reference paths only
 // (wire/detail/decode_paths.h), BM_BaselineDecodeLog the reference reader and a bare

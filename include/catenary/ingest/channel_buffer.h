@@ -45,7 +45,6 @@ struct GapEvent {
   bool time_gap = false;
 };
 
-// What happened to one pushed block.
 // What the stored samples [first, last) hold, for health (ChannelBuffer::summary).
 struct WindowSummary {
   size_t present = 0;  // samples with a value
@@ -53,6 +52,7 @@ struct WindowSummary {
   double lo = 0, hi = 0;  // least and greatest present value (0 when none): the first of equal ones
 };
 
+// What happened to one pushed block.
 struct PushOutcome {
   bool accepted = false;
   Rejection reason = Rejection::kInternalError;  // meaningful only when !accepted
