@@ -128,6 +128,7 @@ void read_broker(ObjectReader& top, const std::filesystem::path& base, const Hoi
   o.port = b.integer("port", 1, 65535, false).value_or(o.port);
   o.client_id = b.string("client_id", false).value_or("catenaryd-" + hoist.site + "-" + hoist.hoist);
   o.keepalive_s = b.integer("keepalive_s", 5, 65535, false).value_or(o.keepalive_s);
+  o.read_interval_ms = b.integer("read_interval_ms", 0, 1000, false).value_or(o.read_interval_ms);
   o.username = b.string("username", false).value_or("");
   o.password_file = resolve(base, b.string("password_file", false).value_or(""));
   // A week at most: the broker keeps what is queued for the daemon that long.

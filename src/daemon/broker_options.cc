@@ -22,6 +22,7 @@ mqtt::Options client_options(const config::BrokerConfig& b) {
   o.port = b.port;
   o.client_id = b.client_id;
   o.keepalive_s = b.keepalive_s;
+  o.read_interval_ms = b.read_interval_ms;
   o.username = b.username;
   o.session_expiry_s = b.session_expiry_s;
   o.backoff.min_s = b.reconnect_min_s;

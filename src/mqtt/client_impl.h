@@ -63,6 +63,13 @@ struct MqttClient::Impl {
   std::atomic<Clock::rep> next_attempt{kNoAttempt};
 
   // Network thread only.
+  // Batched reads (Options::read_interval_ms): the socket wakes the loop by itself once this
+  // much is waiting, about 2 s of the paper's sensor streams, so a faster feed is not held
+  // back by the interval; at most kMaxPacketsPerRead packets per iteration keep the loop's
+  // progress and stop() seen.
+  static constexpr int kLowWaterBytes = 64 * 1024;
+  static constexpr int kMaxPacketsPerRead = 4096;
+  int low_water_fd = -1;  // the socket the low-water mark was set on
   detail::Connection conn;
   detail::Resolver resolver{detail::default_resolve_function()};
   std::string address;         // of the current or last attempt
@@ -108,6 +115,7 @@ struct MqttClient::Impl {
   void continue_resolving();
   void connect_to(const std::vector<std::string>& addresses);
   void loop_once();
+  int read_waiting();  // a mosquitto_loop_read() result
   void failed(const std::string& why);
   void report_outage(Clock::time_point now);
   void publish_state();

@@ -3,6 +3,7 @@
 // The phases, the backoff and the outage are kept by detail::Connection (connection.h).
 #include <mqtt_protocol.h>
 
+#include <algorithm>
 #include <cerrno>
 
 #include "client_impl.h"
@@ -128,8 +129,23 @@ void MqttClient::Impl::connect_to(const std::vector<std::string>& addresses) {
 }
 
 void MqttClient::Impl::loop_once() {
+  // Connected with batched reads: the socket wakes the loop only for kLowWaterBytes (or its
+  // end), the loop wakes at least every read_interval_ms, and each iteration reads all that
+  // came in since. A publish still wakes the loop at once (libmosquitto's socket pair).
+  const bool batched = opts.read_interval_ms > 0 && conn.phase() == Phase::kConnected;
+  if (!batched) {
+    low_water_fd = -1;  // every connection's socket is new, even if its number is not
+  } else {
+    const int fd = mosquitto_socket(m);
+    if (fd != low_water_fd) {
+      low_water_fd = fd;
+      if (!detail::set_receive_low_water(fd, kLowWaterBytes))
+        logger->debug("MQTT {}: SO_RCVLOWAT refused; reading each packet as it arrives", where());
+    }
+  }
   errno = 0;
-  const int rc = mosquitto_loop(m, opts.loop_timeout_ms, 1);
+  int rc = mosquitto_loop(m, batched ? std::min(opts.loop_timeout_ms, opts.read_interval_ms) : opts.loop_timeout_ms, 1);
+  if (rc == MOSQ_ERR_SUCCESS && batched) rc = read_waiting();
   const int err = errno;
   const int refused = refused_reason.load();
   if (refused >= 0) {
@@ -159,6 +175,19 @@ void MqttClient::Impl::loop_once() {
     failed("the broker closed the connection: " + std::string(mosquitto_reason_string(reason)) +
            " (reason " + std::to_string(reason) + ")");
   }
+}
+
+// mosquitto_loop_read() reads one packet per call when nothing of QoS > 0 is queued: call it
+// while the socket has unread bytes. A packet that has only partly arrived is taken in as far
+// as it came (the library keeps it), which empties the socket and ends the loop.
+int MqttClient::Impl::read_waiting() {
+  for (int packets = 0; packets < kMaxPacketsPerRead; ++packets) {
+    const int fd = mosquitto_socket(m);
+    if (fd < 0 || detail::unread_bytes(fd) == 0) return MOSQ_ERR_SUCCESS;
+    const int rc = mosquitto_loop_read(m, 1);
+    if (rc != MOSQ_ERR_SUCCESS) return rc;
+  }
+  return MOSQ_ERR_SUCCESS;
 }
 
 std::string MqttClient::Impl::where() const {
@@ -212,6 +241,9 @@ void MqttClient::Impl::publish_state() {
 // On the network thread, after the loop: the "offline" status, then a clean DISCONNECT.
 void MqttClient::Impl::shutdown(Phase phase) {
   if (phase == Phase::kConnected && connected.load()) {
+    // The answers awaited here are single small packets: back to a wakeup for each.
+    if (low_water_fd >= 0 && low_water_fd == mosquitto_socket(m)) detail::set_receive_low_water(low_water_fd, 1);
+    low_water_fd = -1;
     if (will) {
       offline_done = offline_acked = false;
       const int rc = mosquitto_publish_v5(m, &offline_mid, will->topic.c_str(),

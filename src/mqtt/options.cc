@@ -109,6 +109,7 @@ bool Options::validate(std::string* error) const {
                 std::to_string(stable_connection_s));
   range("outage_log_interval_s", outage_log_interval_s, 1, 86400);
   range("loop_timeout_ms", loop_timeout_ms, 1, 10000);
+  range("read_interval_ms", read_interval_ms, 0, 1000);
   range("stop_timeout_ms", stop_timeout_ms, 0, 60000);
   if (p.empty()) return true;
   if (error) {

@@ -11,4 +11,11 @@ namespace catenary::mqtt::detail {
 // attempt would sit until connect_timeout_s.
 std::string dead_socket_reason(int fd);
 
+// Makes poll() and select() report `fd` readable only once `bytes` are waiting (SO_RCVLOWAT;
+// an end of stream or an error still wakes at once). False if the socket refused.
+bool set_receive_low_water(int fd, int bytes);
+
+// The bytes received on `fd` and not yet read (FIONREAD), 0 when unknown.
+int unread_bytes(int fd);
+
 }  // namespace catenary::mqtt::detail

@@ -73,6 +73,52 @@ TEST_F(MqttClientTest, Qos1RoundTripIsDeliveredBothWaysAndAcknowledgedByMid) {
   EXPECT_GT(client.progress(), 0u);
 }
 
+// A burst of QoS 0 messages, as the sensors send them, and the loop iterations the client took
+// to read it. mosquitto_loop reads one QoS 0 packet per call, so reading message by message
+// (read_interval_ms 0) takes at least one iteration per message; batched reads take one per
+// read_interval_ms of the burst's span (a few) plus the iterations publishes cause (none
+// here). Every message arrives, in order, either way.
+std::uint64_t iterations_for_burst(int port, int read_interval_ms, int messages) {
+  auto o = client_options(port, "burst-" + std::to_string(read_interval_ms));
+  o.subscriptions = {{"burst/#", 0}};
+  o.read_interval_ms = read_interval_ms;
+  Recorder rec;
+  CapturingLogger log{"burst"};
+  mqtt::MqttClient client(o, rec.handlers(), log.logger);
+  EXPECT_TRUE(client.start(nullptr));
+  EXPECT_TRUE(eventually([&] { return client.connected(); }, kConnectWait));
+  TestObserver obs(port, "burst-sender-" + std::to_string(read_interval_ms));
+  // The subscription is in place once a probe comes through.
+  EXPECT_TRUE(eventually([&] {
+    obs.publish("burst/probe", "p", 0);
+    auto m = client.pop_message(std::chrono::milliseconds(100));
+    return m && m->topic == "burst/probe";
+  }, kMessageWait));
+  while (client.pop_message(std::chrono::milliseconds(200))) {}
+  const std::string block(1000, 'x');  // about one sensor block
+  const std::uint64_t before = client.progress();
+  for (int i = 0; i < messages; ++i) obs.publish("burst/" + std::to_string(i), block, 0);
+  for (int i = 0; i < messages; ++i) {
+    auto m = client.pop_message(kMessageWait);
+    if (!m) {
+      ADD_FAILURE() << "message " << i << " of " << messages << " did not arrive";
+      return 0;
+    }
+    EXPECT_EQ(m->topic, "burst/" + std::to_string(i));
+  }
+  return client.progress() - before;
+}
+
+TEST_F(MqttClientTest, BatchedReadsTakeABurstInFewIterationsAndLoseNothing) {
+  constexpr int kMessages = 500;
+  const std::uint64_t one_by_one = iterations_for_burst(broker.port(), 0, kMessages);
+  const std::uint64_t batched = iterations_for_burst(broker.port(), 50, kMessages);
+  EXPECT_GE(one_by_one, std::uint64_t(kMessages)) << "batched: " << batched;
+  // The burst is sent within about a second even on a loaded machine: 20 intervals of 50 ms
+  // and the wait for the last message; a quarter of the messages bounds that with room.
+  EXPECT_LT(batched, std::uint64_t(kMessages / 4)) << "one by one: " << one_by_one;
+}
+
 TEST_F(MqttClientTest, NoMatchingSubscribersIsStillASuccessfulDelivery) {
   mqtt::MqttClient client(client_options(broker.port(), "nosub-client"), rec.handlers(),
                           log.logger);

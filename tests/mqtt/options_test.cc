@@ -47,7 +47,9 @@ TEST(MqttOptions, OutOfRangeNumbersNameTheOptionAndTheValue) {
   o.port = 0;
   o.keepalive_s = 2;
   o.max_inflight = 0;
+  o.read_interval_ms = 2000;
   const std::string e = problems(o);
+  EXPECT_NE(e.find("read_interval_ms: must be in 0..1000, found 2000"), std::string::npos) << e;
   EXPECT_NE(e.find("port: must be in 1..65535, found 0"), std::string::npos) << e;
   EXPECT_NE(e.find("keepalive_s: must be in 5..65535, found 2"), std::string::npos) << e;
   EXPECT_NE(e.find("max_inflight:"), std::string::npos) << e;

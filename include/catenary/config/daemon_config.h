@@ -25,6 +25,7 @@ struct BrokerConfig {
   int port = 1883;
   std::string client_id;                  // default catenaryd-<site>-<hoist>
   int keepalive_s = 30;
+  int read_interval_ms = 50;              // mqtt::Options::read_interval_ms
   std::string username;                   // empty: anonymous
   std::string password_file;              // empty: none (or the systemd credential)
   std::uint32_t session_expiry_s = 86400;

@@ -96,6 +96,11 @@ struct Options {
   // at most this often (the first failure and each new reason are logged at once).
   int outage_log_interval_s = 30;
   int loop_timeout_ms = 100;                // one network-loop iteration waits at most this
+  // While connected, incoming data is read at most this long after it arrived, all of it at
+  // once: one wakeup of the network thread per interval instead of one per message (at
+  // 110 messages/s, most of its CPU). Outgoing packets are still written at once. 0: every
+  // packet is read as it arrives.
+  int read_interval_ms = 50;
   // wait_batch(): messages on these filters end the wait at once (an operator's command);
   // others wait for the deadline, or until batch_wake_messages of them are in the inbox.
   std::vector<std::string> urgent_filters;
