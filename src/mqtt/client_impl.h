@@ -129,6 +129,9 @@ struct MqttClient::Impl {
   void on_subscribe(int mid, int count, const int* reasons);
   void on_message(const mosquitto_message& msg);
   void on_log(int level, const char* text);
+  // The library's log lines on or off (on for every attempt, see loop_once()).
+  void set_library_log(bool on);
+  bool library_log_on = false;
 
   std::string take_lib_error() {
     std::lock_guard lock(lib_error_mu);

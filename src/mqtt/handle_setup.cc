@@ -143,6 +143,16 @@ void MqttClient::Impl::register_callbacks() {
       m, [](mosquitto*, void* obj, int mid, int count, const int* reasons, const mosquitto_property*) {
         impl_of(obj)->on_subscribe(mid, count, reasons);
       });
+  set_library_log(true);
+}
+
+void MqttClient::Impl::set_library_log(bool on) {
+  if (on == library_log_on) return;
+  library_log_on = on;
+  if (!on) {
+    mosquitto_log_callback_set(m, nullptr);
+    return;
+  }
   mosquitto_log_callback_set(m, [](mosquitto*, void* obj, int level, const char* text) {
     impl_of(obj)->on_log(level, text);
   });

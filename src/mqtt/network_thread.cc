@@ -71,6 +71,7 @@ void MqttClient::Impl::begin_attempt(Clock::time_point now) {
   disconnect_reason = 0;
   take_lib_error();
   conn.begin_attempt(now);
+  set_library_log(true);
   if (handlers.before_connect) {
     if (const std::optional<Will> w = handlers.before_connect()) {
       std::string why;
@@ -139,6 +140,11 @@ void MqttClient::Impl::loop_once() {
     const int fd = mosquitto_socket(m);
     if (fd != low_water_fd) {
       low_water_fd = fd;
+      // With a log callback libmosquitto formats a line into a fresh buffer for every packet
+      // (a debug line, dropped by on_log() unless traced). Connected over plain TCP the
+      // library has nothing else to say: failures come back as return codes. Over TLS its
+      // lines carry OpenSSL's reasons, so they stay on. Back on at the next attempt.
+      if (!opts.tls.enabled && !logger->should_log(spdlog::level::trace)) set_library_log(false);
       if (!detail::set_receive_low_water(fd, kLowWaterBytes))
         logger->debug("MQTT {}: SO_RCVLOWAT refused; reading each packet as it arrives", where());
     }
