@@ -201,8 +201,11 @@ Peak CruiseSolution::peak_of(const Terms& t) const {
   thread_local std::vector<double> y, block_max;
   y.resize(static_cast<size_t>(count));
   // Blocks of 8 samples: y[8b + m] = Re sum_j z_j rho_j^m, z_j = c_j e^{s_j 8 b dt}, eight
-  // samples of a term in two vector registers; z_j is recomputed exactly every 64 blocks so
-  // that rounding cannot accumulate.
+  // samples of a term in two vector registers; z_j is recomputed exactly every kResync
+  // blocks so that rounding cannot accumulate: each block's product z_j e^{s_j 8 dt} adds at
+  // most ~4.4e-16 of |z_j|, so 1024 of them stay below 5e-13 of it. The exact e^{s t} (a
+  // complex exp, sincos inside) costs as much as ~10 block updates of the term.
+  constexpr long kResync = 1024;
   constexpr int kBlock = 8;
   using Block = Eigen::Array<double, kBlock, 1>;
   const size_t terms = t.c.size();
@@ -230,7 +233,7 @@ Peak CruiseSolution::peak_of(const Terms& t) const {
   const double* __restrict__ psr = sr.data();
   const double* __restrict__ psi = si.data();
   for (long b = 0; b < blocks; ++b) {
-    if (b % 64 == 0)
+    if (b % kResync == 0)
       for (size_t j = 0; j < terms; ++j) {
         const cd z = t.c[j] * std::exp(t.s[j] * (double(b * kBlock) * dt));
         pzr[j] = z.real(), pzi[j] = z.imag();
