@@ -78,6 +78,13 @@ class Collector {
     client_ = std::make_unique<mqtt::MqttClient>(o, handlers);
     started_ = client_->start(&error_);
   }
+  // The network thread calls on_message until the client stops: before the members it writes
+  // go away.
+  ~Collector() {
+    if (client_) client_->stop();
+  }
+  Collector(const Collector&) = delete;
+  Collector& operator=(const Collector&) = delete;
   bool started() const { return started_; }
   const std::string& error() const { return error_; }
   bool connected() const { return client_->connected(); }
