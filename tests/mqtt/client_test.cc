@@ -73,8 +73,8 @@ TEST_F(MqttClientTest, Qos1RoundTripIsDeliveredBothWaysAndAcknowledgedByMid) {
   EXPECT_GT(client.progress(), 0u);
 }
 
-// A burst of QoS 0 messages, as the sensors send them, and the loop iterations the client took
-// to read it. mosquitto_loop reads one QoS 0 packet per call, so reading message by message
+// A burst of 1 kB messages (a sensor block's size) at QoS 0, and the loop iterations the client
+// took to read it. mosquitto_loop reads one QoS 0 packet per call, so reading message by message
 // (read_interval_ms 0) takes at least one iteration per message; batched reads take one per
 // read_interval_ms of the burst's span (a few) plus the iterations publishes cause (none
 // here). Every message arrives, in order, either way.
