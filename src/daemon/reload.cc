@@ -31,7 +31,8 @@ bool same_connection(const mqtt::Options& a, const mqtt::Options& b) {
          a.tls.insecure_skip_verify == b.tls.insecure_skip_verify &&
          a.session_expiry_s == b.session_expiry_s && will(a) == will(b) &&
          a.backoff.min_s == b.backoff.min_s && a.backoff.max_s == b.backoff.max_s &&
-         a.max_payload_bytes == b.max_payload_bytes && subs(a) == subs(b);
+         a.max_payload_bytes == b.max_payload_bytes && a.read_interval_ms == b.read_interval_ms &&
+         subs(a) == subs(b);
 }
 
 }  // namespace

@@ -98,9 +98,10 @@ struct Options {
   int loop_timeout_ms = 100;                // one network-loop iteration waits at most this
   // While connected, incoming data is read at most this long after it arrived, all of it at
   // once: one wakeup of the network thread per interval instead of one per message (at
-  // 110 messages/s, most of its CPU). Outgoing packets are still written at once. 0: every
-  // packet is read as it arrives.
-  int read_interval_ms = 50;
+  // 110 messages/s, most of its CPU). Outgoing packets are still written at once, but their
+  // PUBACKs are read with the rest: at most max_inflight QoS > 0 publishes per interval. For a
+  // subscriber of fast streams (the daemon: 50); 0, the default: every packet as it arrives.
+  int read_interval_ms = 0;
   // wait_batch(): messages on these filters end the wait at once (an operator's command);
   // others wait for the deadline, or until batch_wake_messages of them are in the inbox.
   std::vector<std::string> urgent_filters;
