@@ -113,7 +113,9 @@ TEST_F(MqttClientTest, BatchedReadsTakeABurstInFewIterationsAndLoseNothing) {
   constexpr int kMessages = 500;
   const std::uint64_t one_by_one = iterations_for_burst(broker.port(), 0, kMessages);
   const std::uint64_t batched = iterations_for_burst(broker.port(), 50, kMessages);
-  EXPECT_GE(one_by_one, std::uint64_t(kMessages)) << "batched: " << batched;
+  // One iteration per message, but the one that read the last may not have counted itself yet
+  // when the last message is popped.
+  EXPECT_GE(one_by_one, std::uint64_t(kMessages - 1)) << "batched: " << batched;
   // The burst is sent within about a second even on a loaded machine: 20 intervals of 50 ms
   // and the wait for the last message; a quarter of the messages bounds that with room.
   EXPECT_LT(batched, std::uint64_t(kMessages / 4)) << "one by one: " << one_by_one;
