@@ -69,7 +69,7 @@ struct MqttClient::Impl {
   // progress and stop() seen.
   static constexpr int kLowWaterBytes = 64 * 1024;
   static constexpr int kMaxPacketsPerRead = 4096;
-  int low_water_fd = -1;  // the socket the low-water mark was set on
+  int connected_fd = -1;  // the connected socket seen last (low-water mark and log set on it)
   detail::Connection conn;
   detail::Resolver resolver{detail::default_resolve_function()};
   std::string address;         // of the current or last attempt

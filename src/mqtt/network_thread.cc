@@ -133,21 +133,19 @@ void MqttClient::Impl::loop_once() {
   // Connected with batched reads: the socket wakes the loop only for kLowWaterBytes (or its
   // end), the loop wakes at least every read_interval_ms, and each iteration reads all that
   // came in since. A publish still wakes the loop at once (libmosquitto's socket pair).
-  const bool batched = opts.read_interval_ms > 0 && conn.phase() == Phase::kConnected;
-  if (!batched) {
-    low_water_fd = -1;  // every connection's socket is new, even if its number is not
-  } else {
-    const int fd = mosquitto_socket(m);
-    if (fd != low_water_fd) {
-      low_water_fd = fd;
-      // With a log callback libmosquitto formats a line into a fresh buffer for every packet
-      // (a debug line, dropped by on_log() unless traced). Connected over plain TCP the
-      // library has nothing else to say: failures come back as return codes. Over TLS its
-      // lines carry OpenSSL's reasons, so they stay on. Back on at the next attempt.
-      if (!opts.tls.enabled && !logger->should_log(spdlog::level::trace)) set_library_log(false);
-      if (!detail::set_receive_low_water(fd, kLowWaterBytes))
-        logger->debug("MQTT {}: SO_RCVLOWAT refused; reading each packet as it arrives", where());
-    }
+  const bool is_connected = conn.phase() == Phase::kConnected;
+  const bool batched = opts.read_interval_ms > 0 && is_connected;
+  if (!is_connected) {
+    connected_fd = -1;  // every connection's socket is new, even if its number is not
+  } else if (const int fd = mosquitto_socket(m); fd != connected_fd) {
+    connected_fd = fd;
+    // With a log callback libmosquitto formats a line into a fresh buffer for every packet
+    // (a debug line, dropped by on_log() unless traced). Connected over plain TCP the
+    // library has nothing else to say: failures come back as return codes. Over TLS its
+    // lines carry OpenSSL's reasons, so they stay on. Back on at the next attempt.
+    if (!opts.tls.enabled && !logger->should_log(spdlog::level::trace)) set_library_log(false);
+    if (batched && !detail::set_receive_low_water(fd, kLowWaterBytes))
+      logger->debug("MQTT {}: SO_RCVLOWAT refused; reading each packet as it arrives", where());
   }
   errno = 0;
   int rc = mosquitto_loop(m, batched ? std::min(opts.loop_timeout_ms, opts.read_interval_ms) : opts.loop_timeout_ms, 1);
@@ -248,8 +246,9 @@ void MqttClient::Impl::publish_state() {
 void MqttClient::Impl::shutdown(Phase phase) {
   if (phase == Phase::kConnected && connected.load()) {
     // The answers awaited here are single small packets: back to a wakeup for each.
-    if (low_water_fd >= 0 && low_water_fd == mosquitto_socket(m)) detail::set_receive_low_water(low_water_fd, 1);
-    low_water_fd = -1;
+    if (opts.read_interval_ms > 0 && connected_fd >= 0 && connected_fd == mosquitto_socket(m))
+      detail::set_receive_low_water(connected_fd, 1);
+    connected_fd = -1;
     if (will) {
       offline_done = offline_acked = false;
       const int rc = mosquitto_publish_v5(m, &offline_mid, will->topic.c_str(),
