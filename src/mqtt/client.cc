@@ -75,6 +75,8 @@ PublishResult MqttClient::publish(std::string_view topic, std::string_view paylo
   const int rc = mosquitto_publish_v5(impl_->m, &mid, t.c_str(), static_cast<int>(payload.size()),
                                       payload.data(), qos, retain, nullptr);
   const int err = errno;
+  // The library's own wakeup (its socket pair) is not in own_loop()'s poll.
+  if (rc == MOSQ_ERR_SUCCESS && impl_->own_loop_used()) impl_->wake_fd.wake();
   if (rc == MOSQ_ERR_SUCCESS || (rc == MOSQ_ERR_NO_CONN && qos > 0)) {
     // NO_CONN with QoS>0: the message is already in the library's queue and is sent after
     // the reconnect. Publishing it again would make a duplicate.

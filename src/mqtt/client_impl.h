@@ -23,6 +23,7 @@
 #include "progress.h"
 #include "rate_limited_log.h"
 #include "resolver.h"
+#include "socket_state.h"
 
 namespace catenary::mqtt {
 
@@ -70,6 +71,10 @@ struct MqttClient::Impl {
   static constexpr int kLowWaterBytes = 64 * 1024;
   static constexpr int kMaxPacketsPerRead = 4096;
   int connected_fd = -1;  // the connected socket seen last (low-water mark and log set on it)
+  // Batched over plain TCP the loop is the client's own (own_loop()): publish() from other
+  // threads wakes its poll through this.
+  detail::WakeFd wake_fd;
+  bool own_loop_used() const { return opts.read_interval_ms > 0 && !opts.tls.enabled; }
   detail::Connection conn;
   detail::Resolver resolver{detail::default_resolve_function()};
   std::string address;         // of the current or last attempt
@@ -116,6 +121,7 @@ struct MqttClient::Impl {
   void connect_to(const std::vector<std::string>& addresses);
   void loop_once();
   int read_waiting();  // a mosquitto_loop_read() result
+  int own_loop(int timeout_ms);  // one iteration, a mosquitto_loop() result
   void failed(const std::string& why);
   void report_outage(Clock::time_point now);
   void publish_state();

@@ -148,8 +148,14 @@ void MqttClient::Impl::loop_once() {
       logger->debug("MQTT {}: SO_RCVLOWAT refused; reading each packet as it arrives", where());
   }
   errno = 0;
-  int rc = mosquitto_loop(m, batched ? std::min(opts.loop_timeout_ms, opts.read_interval_ms) : opts.loop_timeout_ms, 1);
-  if (rc == MOSQ_ERR_SUCCESS && batched) rc = read_waiting();
+  const int timeout_ms = batched ? std::min(opts.loop_timeout_ms, opts.read_interval_ms) : opts.loop_timeout_ms;
+  int rc = MOSQ_ERR_SUCCESS;
+  if (batched && own_loop_used()) {
+    rc = own_loop(timeout_ms);
+  } else {
+    rc = mosquitto_loop(m, timeout_ms, 1);
+    if (rc == MOSQ_ERR_SUCCESS && batched) rc = read_waiting();
+  }
   const int err = errno;
   const int refused = refused_reason.load();
   if (refused >= 0) {
@@ -192,6 +198,29 @@ int MqttClient::Impl::read_waiting() {
     if (rc != MOSQ_ERR_SUCCESS) return rc;
   }
   return MOSQ_ERR_SUCCESS;
+}
+
+// Connected over plain TCP with batched reads, the loop is this, through libmosquitto's
+// external-loop calls (mosquitto_socket, _want_write, _loop_read, _loop_write, _loop_misc).
+// mosquitto_loop() also polls the library's socket pair, which gets a byte for every packet
+// queued and gives back one byte per call: after a batch of n QoS 1 messages (n PUBACKs
+// queued on this thread) it went round n more times, three system calls each, for nothing.
+// Here the PUBACKs are written once the batch is read, and publish() wakes the poll through
+// wake_fd. (Over TLS the library's loop stays: its handshake state is not in the API.)
+int MqttClient::Impl::own_loop(int timeout_ms) {
+  const int fd = mosquitto_socket(m);
+  if (fd < 0) return MOSQ_ERR_NO_CONN;
+  const detail::SocketWait w = detail::wait_socket(fd, mosquitto_want_write(m), wake_fd, timeout_ms);
+  if (w.failed) return MOSQ_ERR_ERRNO;
+  if (w.woken) wake_fd.drain();
+  // Readable with nothing to read is the stream's end or an error: the library reads it.
+  int rc = w.readable && detail::unread_bytes(fd) == 0 ? mosquitto_loop_read(m, 1) : read_waiting();
+  if (rc != MOSQ_ERR_SUCCESS || mosquitto_socket(m) < 0) return rc;
+  if (mosquitto_want_write(m)) {
+    rc = mosquitto_loop_write(m, 1);
+    if (rc != MOSQ_ERR_SUCCESS || mosquitto_socket(m) < 0) return rc;
+  }
+  return mosquitto_loop_misc(m);
 }
 
 std::string MqttClient::Impl::where() const {

@@ -18,4 +18,27 @@ bool set_receive_low_water(int fd, int bytes);
 // The bytes received on `fd` and not yet read (FIONREAD), 0 when unknown.
 int unread_bytes(int fd);
 
+// A wakeup another thread can give a poll (an eventfd): -1 when none could be made.
+class WakeFd {
+ public:
+  WakeFd();
+  ~WakeFd();
+  WakeFd(const WakeFd&) = delete;
+  WakeFd& operator=(const WakeFd&) = delete;
+  int fd() const { return fd_; }
+  void wake() const;   // any thread
+  void drain() const;  // the polling thread, once woken
+
+ private:
+  int fd_ = -1;
+};
+
+// One wait of the network thread: `socket` readable (with SO_RCVLOWAT: that much waiting,
+// its end or an error) or writable (when `want_write`), `wake` woken, or timeout_ms over.
+struct SocketWait {
+  bool failed = false;  // poll() failed (errno says why; EINTR is not a failure)
+  bool readable = false, writable = false, woken = false;
+};
+SocketWait wait_socket(int socket, bool want_write, const WakeFd& wake, int timeout_ms);
+
 }  // namespace catenary::mqtt::detail

@@ -73,21 +73,22 @@ TEST_F(MqttClientTest, Qos1RoundTripIsDeliveredBothWaysAndAcknowledgedByMid) {
   EXPECT_GT(client.progress(), 0u);
 }
 
-// A burst of 1 kB messages (a sensor block's size) at QoS 0, and the loop iterations the client
+// A burst of 1 kB messages (a sensor block's size) at `qos`, and the loop iterations the client
 // took to read it. mosquitto_loop reads one QoS 0 packet per call, so reading message by message
 // (read_interval_ms 0) takes at least one iteration per message; batched reads take one per
 // read_interval_ms of the burst's span (a few) plus the iterations publishes cause (none
-// here). Every message arrives, in order, either way.
-std::uint64_t iterations_for_burst(int port, int read_interval_ms, int messages) {
-  auto o = client_options(port, "burst-" + std::to_string(read_interval_ms));
-  o.subscriptions = {{"burst/#", 0}};
+// here: the PUBACKs of a QoS 1 burst are written by the iteration that read it). Every
+// message arrives, in order, either way.
+std::uint64_t iterations_for_burst(int port, int read_interval_ms, int messages, int qos = 0) {
+  auto o = client_options(port, "burst-" + std::to_string(read_interval_ms) + "-" + std::to_string(qos));
+  o.subscriptions = {{"burst/#", qos}};
   o.read_interval_ms = read_interval_ms;
   Recorder rec;
   CapturingLogger log{"burst"};
   mqtt::MqttClient client(o, rec.handlers(), log.logger);
   EXPECT_TRUE(client.start(nullptr));
   EXPECT_TRUE(eventually([&] { return client.connected(); }, kConnectWait));
-  TestObserver obs(port, "burst-sender-" + std::to_string(read_interval_ms));
+  TestObserver obs(port, "burst-sender-" + std::to_string(read_interval_ms) + "-" + std::to_string(qos));
   // The subscription is in place once a probe comes through.
   EXPECT_TRUE(eventually([&] {
     obs.publish("burst/probe", "p", 0);
@@ -97,7 +98,7 @@ std::uint64_t iterations_for_burst(int port, int read_interval_ms, int messages)
   while (client.pop_message(std::chrono::milliseconds(200))) {}
   const std::string block(1000, 'x');  // about one sensor block
   const std::uint64_t before = client.progress();
-  for (int i = 0; i < messages; ++i) obs.publish("burst/" + std::to_string(i), block, 0);
+  for (int i = 0; i < messages; ++i) obs.publish("burst/" + std::to_string(i), block, qos);
   for (int i = 0; i < messages; ++i) {
     auto m = client.pop_message(kMessageWait);
     if (!m) {
@@ -119,6 +120,38 @@ TEST_F(MqttClientTest, BatchedReadsTakeABurstInFewIterationsAndLoseNothing) {
   // The burst is sent within about a second even on a loaded machine: 20 intervals of 50 ms
   // and the wait for the last message; a quarter of the messages bounds that with room.
   EXPECT_LT(batched, std::uint64_t(kMessages / 4)) << "one by one: " << one_by_one;
+}
+
+// At QoS 1 every message read queues a PUBACK. libmosquitto's own loop is woken by its socket
+// pair once per packet queued and takes one wakeup per call: it went round once more per
+// message after each batch. The batched loop writes the batch's PUBACKs at once.
+TEST_F(MqttClientTest, BatchedReadsOfAQos1BurstWriteItsAcknowledgementsInFewIterations) {
+  constexpr int kMessages = 500;
+  const std::uint64_t batched = iterations_for_burst(broker.port(), 50, kMessages, 1);
+  EXPECT_LT(batched, std::uint64_t(kMessages / 4));
+}
+
+// Batched, the loop sleeps up to min(read_interval_ms, loop_timeout_ms); a publish from another
+// thread must not wait for that. At 1000 ms a publish that waited for the loop's timeout would
+// arrive up to 1 s later (each of the five about 0.86 s here, without the wakeup); woken, each
+// is written at once (a few ms; 300 ms leaves room for a loaded machine).
+TEST_F(MqttClientTest, BatchedReadsStillWriteAPublishAtOnce) {
+  auto o = client_options(broker.port(), "batched-publisher");
+  o.read_interval_ms = 1000;
+  o.loop_timeout_ms = 1000;
+  mqtt::MqttClient client(o, rec.handlers(), log.logger);
+  ASSERT_TRUE(client.start(nullptr));
+  ASSERT_TRUE(eventually([&] { return client.connected(); }, kConnectWait));
+  TestObserver obs(broker.port(), "batched-observer");
+  ASSERT_TRUE(obs.subscribe("batched/out/#"));
+  for (int i = 0; i < 5; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(137));  // another phase of the loop's sleep
+    const auto sent = std::chrono::steady_clock::now();
+    const std::string topic = "batched/out/" + std::to_string(i);
+    ASSERT_TRUE(client.publish(topic, "x", 1, false).accepted());
+    ASSERT_TRUE(obs.wait_for_topic(topic, kMessageWait)) << topic;
+    EXPECT_LT(std::chrono::steady_clock::now() - sent, std::chrono::milliseconds(300)) << topic;
+  }
 }
 
 TEST_F(MqttClientTest, NoMatchingSubscribersIsStillASuccessfulDelivery) {
