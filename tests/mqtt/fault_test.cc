@@ -1,5 +1,7 @@
 // Faults the network thread must survive on its own: the broker killed and restarted, down
-// at start, frozen. Each test asserts that messages flow again afterwards.
+// at start, frozen. Each test asserts that messages flow again afterwards, reading each packet
+// as it comes (read_interval_ms 0, libmosquitto's loop) and in batches (50, the daemon's
+// setting: the client's own loop over plain TCP).
 #include <gtest/gtest.h>
 
 #include <thread>
@@ -24,12 +26,13 @@ void expect_flow(MosquittoBroker& broker, mqtt::MqttClient& client, const std::s
   EXPECT_TRUE(m) << "no message in after " << tag;
 }
 
-class MqttFaultTest : public ::testing::Test {
+class MqttFaultTest : public ::testing::TestWithParam<int> {
  protected:
   void SetUp() override { SKIP_WITHOUT_BROKER(); }
   mqtt::Options options(const std::string& id) {
-    auto o = client_options(broker.port(), id);
+    auto o = client_options(broker.port(), id + "-" + std::to_string(GetParam()));
     o.subscriptions = {{"fault/in", 1}};
+    o.read_interval_ms = GetParam();
     return o;
   }
   MosquittoBroker broker;
@@ -37,7 +40,7 @@ class MqttFaultTest : public ::testing::Test {
   Recorder rec;
 };
 
-TEST_F(MqttFaultTest, ReconnectsByItselfAfterBrokerSigkillAndRestart) {
+TEST_P(MqttFaultTest, ReconnectsByItselfAfterBrokerSigkillAndRestart) {
   ASSERT_TRUE(broker.start(nullptr));
   mqtt::MqttClient client(options("kill-client"), rec.handlers(), log.logger);
   ASSERT_TRUE(client.start(nullptr));
@@ -65,7 +68,7 @@ TEST_F(MqttFaultTest, ReconnectsByItselfAfterBrokerSigkillAndRestart) {
   EXPECT_EQ(rec.disconnects.load(), 1);
 }
 
-TEST_F(MqttFaultTest, ReconnectsAfterCleanBrokerStop) {
+TEST_P(MqttFaultTest, ReconnectsAfterCleanBrokerStop) {
   ASSERT_TRUE(broker.start(nullptr));
   mqtt::MqttClient client(options("term-client"), rec.handlers(), log.logger);
   ASSERT_TRUE(client.start(nullptr));
@@ -77,7 +80,7 @@ TEST_F(MqttFaultTest, ReconnectsAfterCleanBrokerStop) {
   expect_flow(broker, client, "after-term");
 }
 
-TEST_F(MqttFaultTest, ConnectsOnceTheBrokerAppears) {
+TEST_P(MqttFaultTest, ConnectsOnceTheBrokerAppears) {
   mqtt::MqttClient client(options("late-client"), rec.handlers(), log.logger);
   ASSERT_TRUE(client.start(nullptr));  // returns at once: the broker is not there
   std::this_thread::sleep_for(800ms);
@@ -95,7 +98,7 @@ TEST_F(MqttFaultTest, ConnectsOnceTheBrokerAppears) {
 // A frozen broker keeps its sockets open and says nothing: only the keepalive notices.
 // keepalive 5 s (the library's minimum): lost after 5-10 s, then attempts time out
 // (connect_timeout_s) until the broker is thawed.
-TEST_F(MqttFaultTest, RecoversFromAFrozenBroker) {
+TEST_P(MqttFaultTest, RecoversFromAFrozenBroker) {
   ASSERT_TRUE(broker.start(nullptr));
   mqtt::MqttClient client(options("frozen-client"), rec.handlers(), log.logger);
   ASSERT_TRUE(client.start(nullptr));
@@ -110,7 +113,7 @@ TEST_F(MqttFaultTest, RecoversFromAFrozenBroker) {
   expect_flow(broker, client, "thawed");
 }
 
-TEST_F(MqttFaultTest, StopIsPromptWhileTheBrokerIsDown) {
+TEST_P(MqttFaultTest, StopIsPromptWhileTheBrokerIsDown) {
   mqtt::MqttClient client(options("stop-client"), rec.handlers(), log.logger);
   ASSERT_TRUE(client.start(nullptr));
   std::this_thread::sleep_for(200ms);
@@ -118,6 +121,11 @@ TEST_F(MqttFaultTest, StopIsPromptWhileTheBrokerIsDown) {
   client.stop();
   EXPECT_LT(std::chrono::steady_clock::now() - t0, 1s);
 }
+
+INSTANTIATE_TEST_SUITE_P(ReadInterval, MqttFaultTest, ::testing::Values(0, 50),
+                         [](const ::testing::TestParamInfo<int>& i) {
+                           return i.param == 0 ? std::string("PerPacket") : "Batched" + std::to_string(i.param) + "ms";
+                         });
 
 }  // namespace
 }  // namespace catenary::test
