@@ -255,6 +255,8 @@ void Daemon::save_state() {
 // dropped and logged: outputs must not feed each other in a loop).
 void Daemon::handle(std::vector<OutMessage>& out, double now_s) {
   if (out.empty()) return;
+  // A tick's messages (a score of estimates) wake the network thread once, not once each.
+  const mqtt::MqttClient::WakeupBatch batch(*client_);
   for (OutMessage& m : out) wire::stamp_origin(m, origin_);
   publish_natively(out);
   std::vector<OutMessage> more;

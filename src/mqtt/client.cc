@@ -76,7 +76,16 @@ PublishResult MqttClient::publish(std::string_view topic, std::string_view paylo
                                       payload.data(), qos, retain, nullptr);
   const int err = errno;
   // The library's own wakeup (its socket pair) is not in own_loop()'s poll.
-  if (rc == MOSQ_ERR_SUCCESS && impl_->own_loop_used()) impl_->wake_fd.wake();
+  if (rc == MOSQ_ERR_SUCCESS && impl_->own_loop_used()) {
+    if (impl_->wakeup_batches.load() == 0) {
+      impl_->wake_fd.wake();
+    } else {
+      impl_->wakeup_pending = true;
+      // The last batch may have ended between the check above and the store: then its end
+      // did not see this publish, and the wakeup is this thread's to give.
+      if (impl_->wakeup_batches.load() == 0 && impl_->wakeup_pending.exchange(false)) impl_->wake_fd.wake();
+    }
+  }
   if (rc == MOSQ_ERR_SUCCESS || (rc == MOSQ_ERR_NO_CONN && qos > 0)) {
     // NO_CONN with QoS>0: the message is already in the library's queue and is sent after
     // the reconnect. Publishing it again would make a duplicate.
@@ -90,9 +99,19 @@ PublishResult MqttClient::publish(std::string_view topic, std::string_view paylo
   return reject(detail::mosq_error_text(rc, err));
 }
 
+MqttClient::WakeupBatch::WakeupBatch(MqttClient& client) : client_(client) { ++client_.impl_->wakeup_batches; }
+
+MqttClient::WakeupBatch::~WakeupBatch() {
+  if (--client_.impl_->wakeup_batches == 0 && client_.impl_->wakeup_pending.exchange(false))
+    client_.impl_->wake_fd.wake();
+}
+
 std::optional<Message> MqttClient::pop_message(std::chrono::milliseconds timeout) {
   std::unique_lock lock(impl_->inbox_mu);
-  if (!impl_->inbox_cv.wait_for(lock, timeout, [&] { return !impl_->inbox.empty(); }))
+  // No wait at all for a zero timeout: waiting on the condition variable, even for nothing,
+  // is a futex call, and the daemon ends every batch on an empty inbox.
+  if (timeout <= std::chrono::milliseconds(0) ? impl_->inbox.empty()
+                                              : !impl_->inbox_cv.wait_for(lock, timeout, [&] { return !impl_->inbox.empty(); }))
     return std::nullopt;
   Message m = std::move(impl_->inbox.front());
   impl_->inbox.pop_front();

@@ -74,6 +74,8 @@ struct MqttClient::Impl {
   // Batched over plain TCP the loop is the client's own (own_loop()): publish() from other
   // threads wakes its poll through this.
   detail::WakeFd wake_fd;
+  std::atomic<int> wakeup_batches{0};      // MqttClient::WakeupBatch objects alive
+  std::atomic<bool> wakeup_pending{false};  // a publish during one of them
   bool own_loop_used() const { return opts.read_interval_ms > 0 && !opts.tls.enabled; }
   detail::Connection conn;
   detail::Resolver resolver{detail::default_resolve_function()};

@@ -154,6 +154,33 @@ TEST_F(MqttClientTest, BatchedReadsStillWriteAPublishAtOnce) {
   }
 }
 
+// Publishes inside a WakeupBatch wake the loop once, when it ends: all of them then go at
+// once (without that wakeup they would wait for the loop's 1 s timeout, as above).
+TEST_F(MqttClientTest, PublishesOfAWakeupBatchGoWhenItEnds) {
+  auto o = client_options(broker.port(), "batch-publisher");
+  o.read_interval_ms = 1000;
+  o.loop_timeout_ms = 1000;
+  mqtt::MqttClient client(o, rec.handlers(), log.logger);
+  ASSERT_TRUE(client.start(nullptr));
+  ASSERT_TRUE(eventually([&] { return client.connected(); }, kConnectWait));
+  TestObserver obs(broker.port(), "batch-observer");
+  ASSERT_TRUE(obs.subscribe("batch/out/#"));
+  for (int round = 0; round < 3; ++round) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(137));
+    std::chrono::steady_clock::time_point ended;
+    {
+      const mqtt::MqttClient::WakeupBatch batch(client);
+      for (int i = 0; i < 5; ++i)
+        ASSERT_TRUE(client.publish("batch/out/" + std::to_string(round) + "/" + std::to_string(i), "x", 1, false).accepted());
+      ended = std::chrono::steady_clock::now();
+    }
+    const std::string last = "batch/out/" + std::to_string(round) + "/4";
+    ASSERT_TRUE(obs.wait_for_topic(last, kMessageWait)) << last;
+    EXPECT_LT(std::chrono::steady_clock::now() - ended, std::chrono::milliseconds(300)) << last;
+    for (int i = 0; i < 5; ++i) EXPECT_EQ(obs.count("batch/out/" + std::to_string(round) + "/" + std::to_string(i)), 1u);
+  }
+}
+
 TEST_F(MqttClientTest, NoMatchingSubscribersIsStillASuccessfulDelivery) {
   mqtt::MqttClient client(client_options(broker.port(), "nosub-client"), rec.handlers(),
                           log.logger);

@@ -226,6 +226,21 @@ class MqttClient {
   // Thread-safe; never blocks on the network. See PublishResult.
   PublishResult publish(std::string_view topic, std::string_view payload, int qos, bool retain);
 
+  // While one lives, publish() (from any thread) does not wake the network thread; the
+  // last to end wakes it once, which then writes everything queued meanwhile: a burst of
+  // messages costs one wakeup instead of one each. Meant to span a few publishes in a row,
+  // never a wait.
+  class WakeupBatch {
+   public:
+    explicit WakeupBatch(MqttClient& client);
+    ~WakeupBatch();
+    WakeupBatch(const WakeupBatch&) = delete;
+    WakeupBatch& operator=(const WakeupBatch&) = delete;
+
+   private:
+    MqttClient& client_;
+  };
+
   // The oldest message of the inbox, waiting up to `timeout`; nullopt when none came.
   std::optional<Message> pop_message(std::chrono::milliseconds timeout);
   // Waits until `deadline`, or until a message on one of Options::urgent_filters or
