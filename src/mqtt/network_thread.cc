@@ -206,7 +206,10 @@ int MqttClient::Impl::read_waiting() {
 // queued and gives back one byte per call: after a batch of n QoS 1 messages (n PUBACKs
 // queued on this thread) it went round n more times, three system calls each, for nothing.
 // Here the PUBACKs are written once the batch is read, and publish() wakes the poll through
-// wake_fd. (Over TLS the library's loop stays: its handshake state is not in the API.)
+// wake_fd. Nobody reads the library's socket pair meanwhile: once full (278 one-byte writes
+// on Linux) its writes fail, which the library ignores, and mosquitto_loop() takes the bytes
+// back, one per call, at the next attempt or stop(). (Over TLS the library's loop stays: its
+// handshake state is not in the API.)
 int MqttClient::Impl::own_loop(int timeout_ms) {
   const int fd = mosquitto_socket(m);
   if (fd < 0) return MOSQ_ERR_NO_CONN;
