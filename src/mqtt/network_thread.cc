@@ -132,7 +132,8 @@ void MqttClient::Impl::connect_to(const std::vector<std::string>& addresses) {
 void MqttClient::Impl::loop_once() {
   // Connected with batched reads: the socket wakes the loop only for kLowWaterBytes (or its
   // end), the loop wakes at least every read_interval_ms, and each iteration reads all that
-  // came in since. A publish still wakes the loop at once (libmosquitto's socket pair).
+  // came in since. A publish still wakes the loop at once (own_loop(): the client's eventfd;
+  // over TLS: libmosquitto's socket pair).
   const bool is_connected = conn.phase() == Phase::kConnected;
   const bool batched = opts.read_interval_ms > 0 && is_connected;
   if (!is_connected) {

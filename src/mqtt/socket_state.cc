@@ -62,7 +62,6 @@ SocketWait wait_socket(int socket, bool want_write, const WakeFd& wake, int time
     return w;
   }
   w.readable = (fds[0].revents & (POLLIN | POLLHUP | POLLERR)) != 0;
-  w.writable = (fds[0].revents & POLLOUT) != 0;
   w.woken = (fds[1].revents & POLLIN) != 0;
   return w;
 }

@@ -34,10 +34,11 @@ class WakeFd {
 };
 
 // One wait of the network thread: `socket` readable (with SO_RCVLOWAT: that much waiting,
-// its end or an error) or writable (when `want_write`), `wake` woken, or timeout_ms over.
+// its end or an error) or writable (when `want_write`: the caller then asks the library
+// whether it still wants to write), `wake` woken, or timeout_ms over.
 struct SocketWait {
   bool failed = false;  // poll() failed (errno says why; EINTR is not a failure)
-  bool readable = false, writable = false, woken = false;
+  bool readable = false, woken = false;
 };
 SocketWait wait_socket(int socket, bool want_write, const WakeFd& wake, int timeout_ms);
 

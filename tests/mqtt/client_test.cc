@@ -131,17 +131,27 @@ TEST_F(MqttClientTest, BatchedReadsOfAQos1BurstWriteItsAcknowledgementsInFewIter
   EXPECT_LT(batched, std::uint64_t(kMessages / 4));
 }
 
+// A client whose batched loop sleeps a whole second between reads (read_interval_ms and
+// loop_timeout_ms 1000), connected: a publish that waited for that sleep would show.
+std::unique_ptr<mqtt::MqttClient> slow_loop_client(int port, const std::string& id, Recorder& rec,
+                                                   CapturingLogger& log) {
+  auto o = client_options(port, id);
+  o.read_interval_ms = 1000;
+  o.loop_timeout_ms = 1000;
+  auto client = std::make_unique<mqtt::MqttClient>(o, rec.handlers(), log.logger);
+  EXPECT_TRUE(client->start(nullptr));
+  EXPECT_TRUE(eventually([&] { return client->connected(); }, kConnectWait));
+  return client;
+}
+
 // Batched, the loop sleeps up to min(read_interval_ms, loop_timeout_ms); a publish from another
 // thread must not wait for that. At 1000 ms a publish that waited for the loop's timeout would
 // arrive up to 1 s later (each of the five about 0.86 s here, without the wakeup); woken, each
 // is written at once (a few ms; 300 ms leaves room for a loaded machine).
 TEST_F(MqttClientTest, BatchedReadsStillWriteAPublishAtOnce) {
-  auto o = client_options(broker.port(), "batched-publisher");
-  o.read_interval_ms = 1000;
-  o.loop_timeout_ms = 1000;
-  mqtt::MqttClient client(o, rec.handlers(), log.logger);
-  ASSERT_TRUE(client.start(nullptr));
-  ASSERT_TRUE(eventually([&] { return client.connected(); }, kConnectWait));
+  const auto owned = slow_loop_client(broker.port(), "batched-publisher", rec, log);
+  ASSERT_TRUE(owned->connected());
+  mqtt::MqttClient& client = *owned;
   TestObserver obs(broker.port(), "batched-observer");
   ASSERT_TRUE(obs.subscribe("batched/out/#"));
   for (int i = 0; i < 5; ++i) {
@@ -157,12 +167,9 @@ TEST_F(MqttClientTest, BatchedReadsStillWriteAPublishAtOnce) {
 // Publishes inside a WakeupBatch wake the loop once, when it ends: all of them then go at
 // once (without that wakeup they would wait for the loop's 1 s timeout, as above).
 TEST_F(MqttClientTest, PublishesOfAWakeupBatchGoWhenItEnds) {
-  auto o = client_options(broker.port(), "batch-publisher");
-  o.read_interval_ms = 1000;
-  o.loop_timeout_ms = 1000;
-  mqtt::MqttClient client(o, rec.handlers(), log.logger);
-  ASSERT_TRUE(client.start(nullptr));
-  ASSERT_TRUE(eventually([&] { return client.connected(); }, kConnectWait));
+  const auto owned = slow_loop_client(broker.port(), "batch-publisher", rec, log);
+  ASSERT_TRUE(owned->connected());
+  mqtt::MqttClient& client = *owned;
   TestObserver obs(broker.port(), "batch-observer");
   ASSERT_TRUE(obs.subscribe("batch/out/#"));
   for (int round = 0; round < 3; ++round) {
