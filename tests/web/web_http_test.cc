@@ -31,13 +31,13 @@ constexpr double kLoginDelayS = 1.0;
 json parse(const std::string& s) { return json::parse(s, nullptr, false); }
 
 // Sends `request` as is and returns the status code of the answer (0: none).
-int raw_status(int port, const std::string& request) {
+int raw_status(int port, const std::string& request, time_t wait_s = 5) {
   const int fd = socket(AF_INET, SOCK_STREAM, 0);
   sockaddr_in a{};
   a.sin_family = AF_INET;
   a.sin_port = htons(static_cast<uint16_t>(port));
   a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  timeval tv{5, 0};
+  timeval tv{wait_s, 0};
   setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
   if (connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
     close(fd);
@@ -343,10 +343,14 @@ TEST_F(WebHttp, OversizedAndMalformedRequestsGet4xxAndTheServiceGoesOn) {
   EXPECT_TRUE(big_header >= 400 && big_header < 500) << big_header;
   const int garbage = raw_status(web_port_, "\x16\x03\x01 garbage\r\n\r\n");
   EXPECT_TRUE(garbage == 0 || (garbage >= 400 && garbage < 500)) << garbage;
-  // (No body bytes after the headers: the server answers at the headers and closes, and data
-  // still unread on its side would turn the close into a reset that loses the answer.)
-  const int lying = raw_status(web_port_, "POST /api/login HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
-                                          "Content-Length: 99999999\r\n\r\n");
+  // A lying length: the server reads (and drops) the declared body until its 5 s read timeout
+  // ends, then answers 413, so the test waits well past 5 s for it. (No body bytes after the
+  // headers: data still unread on the server's side would turn its close into a reset that
+  // loses the answer.)
+  const int lying = raw_status(web_port_,
+                               "POST /api/login HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+                               "Content-Length: 99999999\r\n\r\n",
+                               /*wait_s=*/15);
   EXPECT_EQ(lying, 413);
   // Still there and answering.
   auto r = client_->Get("/api/state");
