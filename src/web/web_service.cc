@@ -57,6 +57,20 @@ void send_error(httplib::Response& res, int status, const std::string& reason) {
   send_json(res, status, {{"error", reason}});
 }
 
+// Why a POST is refused before its handler, or nothing: its body must be JSON, and it must
+// come from this server's own page.
+std::optional<std::pair<int, std::string>> post_refusal(const httplib::Request& req) {
+  // A form of another site cannot send JSON without a CORS preflight, which this server never
+  // answers; the Origin, when sent, must be this server.
+  const std::string type = req.get_header_value("Content-Type");
+  if (type.rfind("application/json", 0) != 0) return std::pair(415, std::string("POST bodies must be application/json"));
+  const std::string origin = req.get_header_value("Origin");
+  if (!origin.empty() && origin != "http://" + req.get_header_value("Host") &&
+      origin != "https://" + req.get_header_value("Host"))
+    return std::pair(403, "cross-origin request refused (Origin " + origin + ")");
+  return std::nullopt;
+}
+
 std::optional<std::string> read_file(const std::string& path, std::string* error) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
@@ -404,27 +418,32 @@ void WebService::Impl::routes() {
        "default-src 'none'; script-src 'self'; style-src 'self'; img-src 'self' data:; connect-src 'self'; "
        "base-uri 'none'; form-action 'none'; frame-ancestors 'none'"},
   });
+  // A request refused here is answered before its body is read, and on a kept-alive connection
+  // the unread body would be read as the next request: a request smuggled past these checks
+  // (a form of another site can POST any text). So a request whose body the server reads (POST,
+  // PUT, PATCH, DELETE: at most kMaxBodyBytes, more is 413) is refused only once it is read: a
+  // POST in its handler (`post` below), the others by the catch-all handlers at the end. A POST
+  // must give its body's length: the library would read a chunked body, or one without a
+  // length up to the end of the stream, with no bound (and no browser sends either).
   server.set_pre_routing_handler([this](const Request& req, Response& res) {
     ++requests;
-    if (req.method == "POST") {
-      // A form of another site cannot send JSON without a CORS preflight, which this server
-      // never answers; the Origin, when sent, must be this server.
-      const std::string type = req.get_header_value("Content-Type");
-      if (type.rfind("application/json", 0) != 0) {
-        send_error(res, 415, "POST bodies must be application/json");
-        return httplib::Server::HandlerResponse::Handled;
-      }
-      const std::string origin = req.get_header_value("Origin");
-      if (!origin.empty() && origin != "http://" + req.get_header_value("Host") &&
-          origin != "https://" + req.get_header_value("Host")) {
-        send_error(res, 403, "cross-origin request refused (Origin " + origin + ")");
-        return httplib::Server::HandlerResponse::Handled;
-      }
-    } else if (req.method != "GET" && req.method != "HEAD") {
-      send_error(res, 405, "method " + req.method + " not allowed");
+    if (req.method == "GET" || req.method == "HEAD") return httplib::Server::HandlerResponse::Unhandled;
+    if (req.method == "POST" && (req.has_header("Transfer-Encoding") || !req.has_header("Content-Length"))) {
+      send_error(res, 411, "a POST needs a Content-Length (no chunked bodies)");
       return httplib::Server::HandlerResponse::Handled;
     }
-    return httplib::Server::HandlerResponse::Unhandled;
+    const bool read_body = req.method == "POST" || req.method == "PUT" || req.method == "PATCH" ||
+                           req.method == "DELETE";
+    if (read_body && !req.has_header("Transfer-Encoding") && req.get_header_value<uint64_t>("Content-Length") > 0)
+      return httplib::Server::HandlerResponse::Unhandled;
+    if (req.method == "POST") {
+      const auto refusal = post_refusal(req);
+      if (!refusal) return httplib::Server::HandlerResponse::Unhandled;
+      send_error(res, refusal->first, refusal->second);
+    } else {
+      send_error(res, 405, "method " + req.method + " not allowed");
+    }
+    return httplib::Server::HandlerResponse::Handled;
   });
   server.set_error_handler(httplib::Server::HandlerWithResponse([](const Request& req, Response& res) {
     if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
@@ -470,8 +489,15 @@ void WebService::Impl::routes() {
   });
   server.Get("/api/history", [this](const Request&, Response& res) { send_json(res, 200, trip_history()); });
   server.Get("/api/events", [this](const Request& req, Response& res) { events(req, res); });
-  server.Post("/api/login", [this](const Request& req, Response& res) { login(req, res); });
-  server.Post("/api/logout", [this](const Request& req, Response& res) {
+  // Every POST handler: the body, read by now, must be JSON from this server's page.
+  const auto post = [this](const std::string& pattern, httplib::Server::Handler handler) {
+    server.Post(pattern, [handler = std::move(handler)](const Request& req, Response& res) {
+      if (const auto refusal = post_refusal(req)) return send_error(res, refusal->first, refusal->second);
+      handler(req, res);
+    });
+  };
+  post("/api/login", [this](const Request& req, Response& res) { login(req, res); });
+  post("/api/logout", [this](const Request& req, Response& res) {
     const auto s = session_of(req);
     if (!s) return send_error(res, 401, "not logged in");
     if (!same_secret(req.get_header_value("X-CSRF-Token"), s->csrf_token))
@@ -481,14 +507,22 @@ void WebService::Impl::routes() {
     send_json(res, 200, session_json(std::nullopt));
   });
   for (const std::string name : {"alarm/ack", "alarm/shelve", "alarm/unshelve"})
-    server.Post("/api/" + name, [this, name](const Request& req, Response& res) { command(req, res, name); });
+    post("/api/" + name, [this, name](const Request& req, Response& res) { command(req, res, name); });
   // Known paths with the wrong method, then anything else below /api/.
-  server.Post(R"(/api/(state|session|history|events))", [](const Request& req, Response& res) {
+  post(R"(/api/(state|session|history|events))", [](const Request& req, Response& res) {
     send_error(res, 405, "method POST not allowed on " + req.path);
   });
   server.Get(R"(/api/(login|logout|alarm/ack|alarm/shelve|alarm/unshelve))", [](const Request& req, Response& res) {
     send_error(res, 405, "method GET not allowed on " + req.path + " (POST)");
   });
+  // PUT, PATCH and DELETE with a body, read by now (without one, the pre-routing handler
+  // answers).
+  const auto not_allowed = [](const Request& req, Response& res) {
+    send_error(res, 405, "method " + req.method + " not allowed");
+  };
+  server.Put(".*", not_allowed);
+  server.Patch(".*", not_allowed);
+  server.Delete(".*", not_allowed);
 }
 
 WebService::WebService(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}

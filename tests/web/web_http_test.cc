@@ -3,14 +3,17 @@
 // from a raw socket. Read-only without users; a wrong password refused after the delay; a
 // command without the CSRF token refused, with it published carrying the operator's name;
 // paths outside /api/ and the page's files 404; oversized and malformed requests 4xx; the
-// service still answering afterwards.
+// service still answering afterwards; a refused request's body never taken for a request.
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <string>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include <httplib.h>
 #include <gtest/gtest.h>
@@ -54,6 +57,53 @@ int raw_status(int port, const std::string& request, time_t wait_s = 5) {
   close(fd);
   if (n < 12) return 0;
   return std::atoi(buf + 9);  // "HTTP/1.1 404 ..."
+}
+
+// The status codes of the answers in what a connection received, in order. (The answers'
+// bodies are JSON and this page's files: none holds a status line.)
+std::vector<int> statuses_in(const std::string& got) {
+  std::vector<int> statuses;
+  for (size_t at = got.find("HTTP/1.1 "); at != std::string::npos; at = got.find("HTTP/1.1 ", at + 1))
+    statuses.push_back(std::atoi(got.c_str() + at + 9));
+  return statuses;
+}
+
+// Sends `parts` in turn on one connection and returns the status codes of all the answers, in
+// order, read until the server closes the connection (the last part asks it to). After a part
+// that ends a request (`true`) it waits for one more answer before sending on: the server
+// reads each request through a buffer of its own, and requests sent together can be lost.
+// After one that does not, it pauses 200 ms, so that the next part comes as a read of its own.
+std::vector<int> raw_exchange(int port, const std::vector<std::pair<std::string, bool>>& parts) {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<uint16_t>(port));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  timeval tv{15, 0};  // past the server's 5 s read timeout
+  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  std::string got;
+  char buf[4096];
+  const auto receive = [&]() {
+    const ssize_t n = recv(fd, buf, sizeof buf, 0);
+    if (n > 0) got.append(buf, static_cast<size_t>(n));
+    return n > 0;
+  };
+  if (connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0) {
+    for (const auto& [part, ends_request] : parts) {
+      if (send(fd, part.data(), part.size(), MSG_NOSIGNAL) != static_cast<ssize_t>(part.size())) break;
+      if (!ends_request) {
+        std::this_thread::sleep_for(200ms);
+        continue;
+      }
+      const size_t answers = statuses_in(got).size();
+      while (statuses_in(got).size() == answers && receive()) {
+      }
+    }
+    while (receive()) {
+    }
+  }
+  close(fd);
+  return statuses_in(got);
 }
 
 class WebHttp : public ::testing::Test {
@@ -352,10 +402,45 @@ TEST_F(WebHttp, OversizedAndMalformedRequestsGet4xxAndTheServiceGoesOn) {
                                "Content-Length: 99999999\r\n\r\n",
                                /*wait_s=*/15);
   EXPECT_EQ(lying, 413);
+  // A POST without a Content-Length, or chunked, is refused at once (headers only, as above).
+  EXPECT_EQ(raw_status(web_port_, "POST /api/login HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n\r\n"),
+            411);
+  EXPECT_EQ(raw_status(web_port_, "POST /api/login HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+                                  "Transfer-Encoding: chunked\r\n\r\n"),
+            411);
   // Still there and answering.
   auto r = client_->Get("/api/state");
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 200);
+}
+
+// A refused request's body is read and dropped, never taken for a request of its own: a form of
+// another site can POST any text, a request line and headers included, past the checks. Each
+// refused request here carries a request as its body, sent after its headers, and a GET that
+// closes the connection follows: two answers, the refusal and the GET's, never one for the
+// request in the body.
+TEST_F(WebHttp, ARefusedRequestsBodyIsNeverTakenForARequest) {
+  start(true);
+  if (!client_) return;  // skipped, or failed to start
+  const std::string smuggled = "GET /api/nope HTTP/1.1\r\nHost: x\r\n\r\n";
+  const std::string last = "GET /api/state HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n";
+  const auto carrying = [&](const std::string& head) {
+    return raw_exchange(web_port_, {{head + "Content-Length: " + std::to_string(smuggled.size()) + "\r\n\r\n", false},
+                                    {smuggled, true},
+                                    {last, true}});
+  };
+  using Statuses = std::vector<int>;
+  EXPECT_EQ(carrying("POST /api/login HTTP/1.1\r\nHost: x\r\nContent-Type: text/plain\r\n"), (Statuses{415, 200}));
+  EXPECT_EQ(carrying("POST /api/alarm/ack HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+                     "Origin: http://elsewhere.example\r\n"),
+            (Statuses{403, 200}));
+  EXPECT_EQ(carrying("POST /api/state HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"),
+            (Statuses{405, 200}));
+  EXPECT_EQ(carrying("DELETE /api/state HTTP/1.1\r\nHost: x\r\n"), (Statuses{405, 200}));
+  EXPECT_EQ(carrying("PUT /index.html HTTP/1.1\r\nHost: x\r\n"), (Statuses{405, 200}));
+  // Without a body the refusal comes at the headers, and the connection goes on the same.
+  EXPECT_EQ(raw_exchange(web_port_, {{"DELETE /api/state HTTP/1.1\r\nHost: x\r\n\r\n", true}, {last, true}}),
+            (Statuses{405, 200}));
 }
 
 }  // namespace
