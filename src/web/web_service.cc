@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
@@ -55,6 +56,15 @@ void send_json(httplib::Response& res, int status, const json& body) {
 
 void send_error(httplib::Response& res, int status, const std::string& reason) {
   send_json(res, status, {{"error", reason}});
+}
+
+// One Content-Length, of digits only (RFC 9112 6.3: anything else is an error). The library
+// reads the first one as a number, 0 when it is not one, and would then take the body for
+// the next request.
+bool valid_content_length(const httplib::Request& req) {
+  if (req.get_header_value_count("Content-Length") != 1) return false;
+  const std::string v = req.get_header_value("Content-Length");
+  return !v.empty() && v.size() <= 18 && std::all_of(v.begin(), v.end(), [](char c) { return c >= '0' && c <= '9'; });
 }
 
 // Why a POST is refused before its handler, or nothing: its body must be JSON, and it must
@@ -434,6 +444,10 @@ void WebService::Impl::routes() {
     }
     const bool read_body = req.method == "POST" || req.method == "PUT" || req.method == "PATCH" ||
                            req.method == "DELETE";
+    if (read_body && req.has_header("Content-Length") && !valid_content_length(req)) {
+      send_error(res, 400, "malformed Content-Length");
+      return httplib::Server::HandlerResponse::Handled;
+    }
     if (read_body && !req.has_header("Transfer-Encoding") && req.get_header_value<uint64_t>("Content-Length") > 0)
       return httplib::Server::HandlerResponse::Unhandled;
     if (req.method == "POST") {

@@ -408,6 +408,13 @@ TEST_F(WebHttp, OversizedAndMalformedRequestsGet4xxAndTheServiceGoesOn) {
   EXPECT_EQ(raw_status(web_port_, "POST /api/login HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
                                   "Transfer-Encoding: chunked\r\n\r\n"),
             411);
+  // A length that is not one number.
+  for (const char* length : {"Content-Length: 2x", "Content-Length: -1", "Content-Length: 2\r\nContent-Length: 2"})
+    EXPECT_EQ(raw_status(web_port_, std::string("POST /api/login HTTP/1.1\r\nHost: x\r\n"
+                                                 "Content-Type: application/json\r\n") +
+                                         length + "\r\n\r\n"),
+              400)
+        << length;
   // Still there and answering.
   auto r = client_->Get("/api/state");
   ASSERT_TRUE(r);
