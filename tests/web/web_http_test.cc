@@ -33,8 +33,8 @@ constexpr double kLoginDelayS = 1.0;
 
 json parse(const std::string& s) { return json::parse(s, nullptr, false); }
 
-// Sends `request` as is and returns the status code of the answer (0: none).
-int raw_status(int port, const std::string& request, time_t wait_s = 5) {
+// A TCP connection to 127.0.0.1:port whose reads give up after wait_s (-1: none came).
+int connect_loopback(int port, time_t wait_s) {
   const int fd = socket(AF_INET, SOCK_STREAM, 0);
   sockaddr_in a{};
   a.sin_family = AF_INET;
@@ -44,8 +44,15 @@ int raw_status(int port, const std::string& request, time_t wait_s = 5) {
   setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
   if (connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
     close(fd);
-    return 0;
+    return -1;
   }
+  return fd;
+}
+
+// Sends `request` as is and returns the status code of the answer (0: none).
+int raw_status(int port, const std::string& request, time_t wait_s = 5) {
+  const int fd = connect_loopback(port, wait_s);
+  if (fd < 0) return 0;
   size_t sent = 0;
   while (sent < request.size()) {
     const ssize_t n = send(fd, request.data() + sent, request.size() - sent, MSG_NOSIGNAL);
@@ -74,13 +81,8 @@ std::vector<int> statuses_in(const std::string& got) {
 // reads each request through a buffer of its own, and requests sent together can be lost.
 // After one that does not, it pauses 200 ms, so that the next part comes as a read of its own.
 std::vector<int> raw_exchange(int port, const std::vector<std::pair<std::string, bool>>& parts) {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(static_cast<uint16_t>(port));
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  timeval tv{15, 0};  // past the server's 5 s read timeout
-  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  const int fd = connect_loopback(port, /*wait_s=*/15);  // past the server's 5 s read timeout
+  if (fd < 0) return {};
   std::string got;
   char buf[4096];
   const auto receive = [&]() {
@@ -88,19 +90,17 @@ std::vector<int> raw_exchange(int port, const std::vector<std::pair<std::string,
     if (n > 0) got.append(buf, static_cast<size_t>(n));
     return n > 0;
   };
-  if (connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0) {
-    for (const auto& [part, ends_request] : parts) {
-      if (send(fd, part.data(), part.size(), MSG_NOSIGNAL) != static_cast<ssize_t>(part.size())) break;
-      if (!ends_request) {
-        std::this_thread::sleep_for(200ms);
-        continue;
-      }
-      const size_t answers = statuses_in(got).size();
-      while (statuses_in(got).size() == answers && receive()) {
-      }
+  for (const auto& [part, ends_request] : parts) {
+    if (send(fd, part.data(), part.size(), MSG_NOSIGNAL) != static_cast<ssize_t>(part.size())) break;
+    if (!ends_request) {
+      std::this_thread::sleep_for(200ms);
+      continue;
     }
-    while (receive()) {
+    const size_t answers = statuses_in(got).size();
+    while (statuses_in(got).size() == answers && receive()) {
     }
+  }
+  while (receive()) {
   }
   close(fd);
   return statuses_in(got);
