@@ -315,8 +315,11 @@ TEST_F(WebHttp, CommandsNeedASessionAndItsCsrfTokenAndCarryTheOperator) {
   EXPECT_EQ(parse(cmd->payload), (json{{"alarm", "collision/catenary-3-4"}, {"by", "anna"}}));
   EXPECT_FALSE(cmd->retain);
   std::atomic<bool> stop{false};
-  std::thread replier([&] {
-    size_t seen = daemon.received().size();
+  // Counted here, before the command is sent: counted in the thread, a command that arrived
+  // before the thread first ran would be taken as already seen and never answered.
+  const size_t seen_before = daemon.received().size();
+  std::thread replier([&, seen_before] {
+    size_t seen = seen_before;
     while (!stop) {
       const auto all = daemon.received();
       for (size_t i = seen; i < all.size(); ++i) {
