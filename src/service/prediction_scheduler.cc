@@ -92,13 +92,15 @@ void PredictionScheduler::observe(const Estimates& e) {
     observed_.push_front(std::move(t));
     while (observed_.size() > static_cast<size_t>(config_->prediction.trip_profiles)) observed_.pop_back();
   }
-  // The trip in progress once it has reached its top speed (cruising or slowing down): at
-  // that speed, with the standard trip's distance and ramps, so that a faster trip than
-  // any seen raises its alarms before it ends, and the first trip is not judged by the
-  // standard one.
+  // The trip in progress once it has reached its top speed (cruising, slowing down, or at
+  // rest for less than the trip detector's stop_hold_s, after which it ends as a completed
+  // trip): at that speed, with the standard trip's distance and ramps, so that a faster trip
+  // than any seen raises its alarms before it ends, and the first trip is not judged by the
+  // standard one, not even in the second between its stop and its end.
   current_.reset();
   waiting_for_cruise_ = false;
-  const bool at_top = e.trip_phase == estimate::TripPhase::kCruising || e.trip_phase == estimate::TripPhase::kDecelerating;
+  const bool at_top = e.trip_phase == estimate::TripPhase::kCruising ||
+                      e.trip_phase == estimate::TripPhase::kDecelerating || e.trip_phase == estimate::TripPhase::kStopped;
   if (e.trip_in_progress && at_top && e.trip_in_progress->peak_speed_m_per_s > 0) {
     PredictionTrip t;
     t.trip = config_->hoist.standard_trip;

@@ -227,6 +227,42 @@ TEST(PredictionScheduler, AsksForTheAdvisoryAtItsIntervalWithTheAlarmsWarnings) 
   EXPECT_TRUE(predictor.submitted.back().advisory);
 }
 
+// The first trip stops: the trip detector reports the phase "stopped" at the first sample at
+// rest, but the trip ends (completed) only after stop_hold_s at rest. Between the two the trip
+// in progress is still the one predicted, not the standard trip: at 60 % of the standard
+// speed that would be a trip nobody ran, whose resonance raises amplitude alarms for a moment.
+void check_a_stopping_first_trip_is_still_the_current_one(const config::MonitorConfig& c) {
+  RecordingPredictor predictor;
+  PredictionScheduler s(c, predictor);
+  const double slow = 0.6 * c.hoist.standard_trip.cruise_speed_m_per_s;
+  Estimates e = valid_estimates(c, 0.95, 1.02);
+  estimate::TripInProgress trip;
+  trip.start_t_s = kT0 - 100;
+  trip.direction = model::TripDirection::kDescending;
+  trip.peak_speed_m_per_s = slow;
+  trip.distance_m = 0.9 * c.hoist.standard_trip.distance_m;
+  e.trip_in_progress = trip;
+  e.trip_phase = estimate::TripPhase::kDecelerating;
+  e.t_s = kT0;
+  ASSERT_TRUE(s.schedule(e, e.t_s));
+  predictor.finish();
+  s.take(e.t_s);
+  e.trip_phase = estimate::TripPhase::kStopped;  // at rest, the trip still open
+  e.t_s = kT0 + c.prediction.interval_s;
+  ASSERT_TRUE(s.schedule(e, e.t_s));
+  const PredictionRequest& r = predictor.submitted.back();
+  ASSERT_EQ(r.trips.size(), 1u);
+  EXPECT_EQ(r.trips[0].source, TripProfileSource::kCurrent) << r.trips[0].name;
+  EXPECT_DOUBLE_EQ(r.trips[0].trip.cruise_speed_m_per_s, slow);
+}
+
+TEST(PredictionScheduler, AStoppingFirstTripIsStillTheCurrentOne) {
+  check_a_stopping_first_trip_is_still_the_current_one(testing::paper_monitor_config());
+}
+TEST(PredictionScheduler, AStoppingFirstTripIsStillTheCurrentOneOnASecondHoist) {
+  check_a_stopping_first_trip_is_still_the_current_one(testing::second_hoist_monitor_config());
+}
+
 // Without a current speed stream the trips seen carry the groove spectrum's speed, a few per
 // cent uncertain: the standard trip is predicted beside them, so the worse of the two decides.
 TEST(PredictionScheduler, WithoutTheSpeedStreamTheStandardTripIsPredictedToo) {
