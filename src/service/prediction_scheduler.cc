@@ -92,6 +92,18 @@ void PredictionScheduler::observe(const Estimates& e) {
     observed_.push_front(std::move(t));
     while (observed_.size() > static_cast<size_t>(config_->prediction.trip_profiles)) observed_.pop_back();
   }
+  // A dropout of the speed stream during a trip (the phase unknown, the same trip still open
+  // in the trip detector, which bridges gaps up to its max_bridge_s): what the trip had given
+  // stands, its profile or the wait for its top speed. Dropping it would put the standard trip
+  // in its place for the first trip of all, the swing kSpeedMissingHoldS is there to prevent.
+  // After that hold the standard trip joins the profile (trips()), and a wait ends: the
+  // standard trip is predicted rather than nothing.
+  const bool dropout = e.trip_phase == estimate::TripPhase::kUnknown && e.trip_in_progress &&
+                       open_trip_start_t_s_ == e.trip_in_progress->start_t_s;
+  if (dropout) {
+    if (speed_from_fallback_) waiting_for_cruise_ = false;
+    return;
+  }
   // The trip in progress once it has reached its top speed (cruising, slowing down, or at
   // rest for less than the trip detector's stop_hold_s, after which it ends as a completed
   // trip): at that speed, with the standard trip's distance and ramps, so that a faster trip
@@ -99,6 +111,9 @@ void PredictionScheduler::observe(const Estimates& e) {
   // standard one, not even in the second between its stop and its end.
   current_.reset();
   waiting_for_cruise_ = false;
+  open_trip_start_t_s_.reset();
+  if (e.trip_in_progress && e.trip_phase != estimate::TripPhase::kUnknown)
+    open_trip_start_t_s_ = e.trip_in_progress->start_t_s;
   const bool at_top = e.trip_phase == estimate::TripPhase::kCruising ||
                       e.trip_phase == estimate::TripPhase::kDecelerating || e.trip_phase == estimate::TripPhase::kStopped;
   if (e.trip_in_progress && at_top && e.trip_in_progress->peak_speed_m_per_s > 0) {

@@ -263,6 +263,74 @@ TEST(PredictionScheduler, AStoppingFirstTripIsStillTheCurrentOneOnASecondHoist) 
   check_a_stopping_first_trip_is_still_the_current_one(testing::second_hoist_monitor_config());
 }
 
+// A dropout of the speed stream in the first trip: the trip detector's phase turns unknown
+// (stale_after_s) while it keeps the trip open. The trip's profile stands, alone until the
+// stream has been missing for kSpeedMissingHoldS, then beside the standard trip; a dropout
+// while it accelerates keeps the wait for its top speed, until that hold.
+void check_a_dropout_keeps_the_trip_in_progress(const config::MonitorConfig& c) {
+  const double slow = 0.6 * c.hoist.standard_trip.cruise_speed_m_per_s;
+  estimate::TripInProgress trip;
+  trip.start_t_s = kT0 - 100;
+  trip.direction = model::TripDirection::kAscending;
+  trip.peak_speed_m_per_s = slow;
+  {
+    RecordingPredictor predictor;
+    PredictionScheduler s(c, predictor);
+    Estimates e = valid_estimates(c, 0.95, 1.02);
+    e.trip_in_progress = trip;
+    e.trip_phase = estimate::TripPhase::kCruising;
+    e.t_s = kT0;
+    ASSERT_TRUE(s.schedule(e, e.t_s));
+    predictor.finish();
+    s.take(e.t_s);
+    // The stream stops: unknown phase, the state from the fallback, for less than the hold.
+    e.trip_phase = estimate::TripPhase::kUnknown;
+    e.state_source = StateSource::kFallback;
+    e.t_s = kT0 + c.prediction.interval_s;
+    ASSERT_TRUE(s.schedule(e, e.t_s));
+    {
+      const PredictionRequest& r = predictor.submitted.back();
+      ASSERT_EQ(r.trips.size(), 1u);
+      EXPECT_EQ(r.trips[0].source, TripProfileSource::kCurrent) << r.trips[0].name;
+      EXPECT_DOUBLE_EQ(r.trips[0].trip.cruise_speed_m_per_s, slow);
+    }
+    predictor.finish();
+    s.take(e.t_s);
+    // Missing for longer than the hold: the standard trip beside it.
+    e.t_s += std::max(kSpeedMissingHoldS, c.prediction.interval_s);
+    ASSERT_TRUE(s.schedule(e, e.t_s));
+    const PredictionRequest& r = predictor.submitted.back();
+    ASSERT_EQ(r.trips.size(), 2u);
+    EXPECT_EQ(r.trips[0].source, TripProfileSource::kCurrent);
+    EXPECT_EQ(r.trips[1].source, TripProfileSource::kStandard);
+  }
+  {
+    RecordingPredictor predictor;
+    PredictionScheduler s(c, predictor);
+    Estimates e = valid_estimates(c, 0.95, 1.02);
+    e.trip_in_progress = trip;
+    e.trip_phase = estimate::TripPhase::kAccelerating;
+    e.t_s = kT0;
+    EXPECT_FALSE(s.schedule(e, e.t_s));  // waiting for its top speed
+    e.trip_phase = estimate::TripPhase::kUnknown;
+    e.state_source = StateSource::kFallback;
+    e.t_s = kT0 + 1;
+    EXPECT_FALSE(s.schedule(e, e.t_s));  // a dropout: still waiting
+    e.t_s = kT0 + 1 + kSpeedMissingHoldS;
+    ASSERT_TRUE(s.schedule(e, e.t_s));  // past the hold: the standard trip
+    const PredictionRequest& r = predictor.submitted.back();
+    ASSERT_EQ(r.trips.size(), 1u);
+    EXPECT_EQ(r.trips[0].source, TripProfileSource::kStandard);
+  }
+}
+
+TEST(PredictionScheduler, ADropoutKeepsTheTripInProgress) {
+  check_a_dropout_keeps_the_trip_in_progress(testing::paper_monitor_config());
+}
+TEST(PredictionScheduler, ADropoutKeepsTheTripInProgressOnASecondHoist) {
+  check_a_dropout_keeps_the_trip_in_progress(testing::second_hoist_monitor_config());
+}
+
 // Without a current speed stream the trips seen carry the groove spectrum's speed, a few per
 // cent uncertain: the standard trip is predicted beside them, so the worse of the two decides.
 TEST(PredictionScheduler, WithoutTheSpeedStreamTheStandardTripIsPredictedToo) {

@@ -3,7 +3,9 @@
 // to the predictor after the interval or earlier when the state it depends on has moved, and
 // keeps the latest result. The trips predicted are the distinct profiles of the last
 // prediction.trip_profiles trips the trip detector completed (each with the load state at
-// its end); the hoist's standard trip only while none has been seen. Every
+// its end) and the trip in progress from its top speed until it ends; the hoist's standard
+// trip only while none has been seen, or the speed stream has been missing for
+// kSpeedMissingHoldS. Every
 // prediction.advisory_interval_s a request also asks for the advisory (the speed envelope).
 // No clock of its own: the time is an argument.
 #pragma once
@@ -80,6 +82,7 @@ class PredictionScheduler {
   std::deque<PredictionTrip> observed_;    // the last trip_profiles trips seen, newest first
   std::optional<PredictionTrip> current_;  // the trip in progress, at its top speed so far
   bool waiting_for_cruise_ = false;        // a trip in progress has not reached its top yet
+  std::optional<double> open_trip_start_t_s_;  // start of the trip in progress, last seen with a phase
   bool speed_from_fallback_ = false;       // no current speed stream for kSpeedMissingHoldS
   std::optional<double> speed_missing_since_s_;  // the first refresh without it
   std::uint64_t next_sequence_ = 1;
