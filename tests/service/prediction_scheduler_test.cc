@@ -227,33 +227,52 @@ TEST(PredictionScheduler, AsksForTheAdvisoryAtItsIntervalWithTheAlarmsWarnings) 
   EXPECT_TRUE(predictor.submitted.back().advisory);
 }
 
+// The first trip, in progress at 60 % of the standard trip's speed since kT0 - 100 s, in
+// `phase`: estimates with it, and a scheduler that has already predicted it (at kT0, its run
+// finished) when that phase is at its top speed.
+struct SlowFirstTrip {
+  explicit SlowFirstTrip(const config::MonitorConfig& c, estimate::TripPhase phase)
+      : slow(0.6 * c.hoist.standard_trip.cruise_speed_m_per_s), s(c, predictor), e(valid_estimates(c, 0.95, 1.02)) {
+    estimate::TripInProgress trip;
+    trip.start_t_s = kT0 - 100;
+    trip.direction = model::TripDirection::kDescending;
+    trip.peak_speed_m_per_s = slow;
+    trip.distance_m = 0.9 * c.hoist.standard_trip.distance_m;
+    e.trip_in_progress = trip;
+    e.trip_phase = phase;
+    e.t_s = kT0;
+    submitted_first = s.schedule(e, e.t_s);
+    if (submitted_first) {
+      predictor.finish();
+      s.take(e.t_s);
+    }
+  }
+  double slow;
+  RecordingPredictor predictor;
+  PredictionScheduler s;
+  Estimates e;
+  bool submitted_first = false;
+};
+
+// The last request predicted the slow trip in progress, and nothing else.
+void expect_only_the_trip_in_progress(const SlowFirstTrip& f) {
+  const PredictionRequest& r = f.predictor.submitted.back();
+  ASSERT_EQ(r.trips.size(), 1u);
+  EXPECT_EQ(r.trips[0].source, TripProfileSource::kCurrent) << r.trips[0].name;
+  EXPECT_DOUBLE_EQ(r.trips[0].trip.cruise_speed_m_per_s, f.slow);
+}
+
 // The first trip stops: the trip detector reports the phase "stopped" at the first sample at
 // rest, but the trip ends (completed) only after stop_hold_s at rest. Between the two the trip
 // in progress is still the one predicted, not the standard trip: at 60 % of the standard
 // speed that would be a trip nobody ran, whose resonance raises amplitude alarms for a moment.
 void check_a_stopping_first_trip_is_still_the_current_one(const config::MonitorConfig& c) {
-  RecordingPredictor predictor;
-  PredictionScheduler s(c, predictor);
-  const double slow = 0.6 * c.hoist.standard_trip.cruise_speed_m_per_s;
-  Estimates e = valid_estimates(c, 0.95, 1.02);
-  estimate::TripInProgress trip;
-  trip.start_t_s = kT0 - 100;
-  trip.direction = model::TripDirection::kDescending;
-  trip.peak_speed_m_per_s = slow;
-  trip.distance_m = 0.9 * c.hoist.standard_trip.distance_m;
-  e.trip_in_progress = trip;
-  e.trip_phase = estimate::TripPhase::kDecelerating;
-  e.t_s = kT0;
-  ASSERT_TRUE(s.schedule(e, e.t_s));
-  predictor.finish();
-  s.take(e.t_s);
-  e.trip_phase = estimate::TripPhase::kStopped;  // at rest, the trip still open
-  e.t_s = kT0 + c.prediction.interval_s;
-  ASSERT_TRUE(s.schedule(e, e.t_s));
-  const PredictionRequest& r = predictor.submitted.back();
-  ASSERT_EQ(r.trips.size(), 1u);
-  EXPECT_EQ(r.trips[0].source, TripProfileSource::kCurrent) << r.trips[0].name;
-  EXPECT_DOUBLE_EQ(r.trips[0].trip.cruise_speed_m_per_s, slow);
+  SlowFirstTrip f(c, estimate::TripPhase::kDecelerating);
+  ASSERT_TRUE(f.submitted_first);
+  f.e.trip_phase = estimate::TripPhase::kStopped;  // at rest, the trip still open
+  f.e.t_s = kT0 + c.prediction.interval_s;
+  ASSERT_TRUE(f.s.schedule(f.e, f.e.t_s));
+  expect_only_the_trip_in_progress(f);
 }
 
 TEST(PredictionScheduler, AStoppingFirstTripIsStillTheCurrentOne) {
@@ -268,57 +287,35 @@ TEST(PredictionScheduler, AStoppingFirstTripIsStillTheCurrentOneOnASecondHoist) 
 // stream has been missing for kSpeedMissingHoldS, then beside the standard trip; a dropout
 // while it accelerates keeps the wait for its top speed, until that hold.
 void check_a_dropout_keeps_the_trip_in_progress(const config::MonitorConfig& c) {
-  const double slow = 0.6 * c.hoist.standard_trip.cruise_speed_m_per_s;
-  estimate::TripInProgress trip;
-  trip.start_t_s = kT0 - 100;
-  trip.direction = model::TripDirection::kAscending;
-  trip.peak_speed_m_per_s = slow;
   {
-    RecordingPredictor predictor;
-    PredictionScheduler s(c, predictor);
-    Estimates e = valid_estimates(c, 0.95, 1.02);
-    e.trip_in_progress = trip;
-    e.trip_phase = estimate::TripPhase::kCruising;
-    e.t_s = kT0;
-    ASSERT_TRUE(s.schedule(e, e.t_s));
-    predictor.finish();
-    s.take(e.t_s);
+    SlowFirstTrip f(c, estimate::TripPhase::kCruising);
+    ASSERT_TRUE(f.submitted_first);
     // The stream stops: unknown phase, the state from the fallback, for less than the hold.
-    e.trip_phase = estimate::TripPhase::kUnknown;
-    e.state_source = StateSource::kFallback;
-    e.t_s = kT0 + c.prediction.interval_s;
-    ASSERT_TRUE(s.schedule(e, e.t_s));
-    {
-      const PredictionRequest& r = predictor.submitted.back();
-      ASSERT_EQ(r.trips.size(), 1u);
-      EXPECT_EQ(r.trips[0].source, TripProfileSource::kCurrent) << r.trips[0].name;
-      EXPECT_DOUBLE_EQ(r.trips[0].trip.cruise_speed_m_per_s, slow);
-    }
-    predictor.finish();
-    s.take(e.t_s);
+    f.e.trip_phase = estimate::TripPhase::kUnknown;
+    f.e.state_source = StateSource::kFallback;
+    f.e.t_s = kT0 + c.prediction.interval_s;
+    ASSERT_TRUE(f.s.schedule(f.e, f.e.t_s));
+    expect_only_the_trip_in_progress(f);
+    f.predictor.finish();
+    f.s.take(f.e.t_s);
     // Missing for longer than the hold: the standard trip beside it.
-    e.t_s += std::max(kSpeedMissingHoldS, c.prediction.interval_s);
-    ASSERT_TRUE(s.schedule(e, e.t_s));
-    const PredictionRequest& r = predictor.submitted.back();
+    f.e.t_s += std::max(kSpeedMissingHoldS, c.prediction.interval_s);
+    ASSERT_TRUE(f.s.schedule(f.e, f.e.t_s));
+    const PredictionRequest& r = f.predictor.submitted.back();
     ASSERT_EQ(r.trips.size(), 2u);
     EXPECT_EQ(r.trips[0].source, TripProfileSource::kCurrent);
     EXPECT_EQ(r.trips[1].source, TripProfileSource::kStandard);
   }
   {
-    RecordingPredictor predictor;
-    PredictionScheduler s(c, predictor);
-    Estimates e = valid_estimates(c, 0.95, 1.02);
-    e.trip_in_progress = trip;
-    e.trip_phase = estimate::TripPhase::kAccelerating;
-    e.t_s = kT0;
-    EXPECT_FALSE(s.schedule(e, e.t_s));  // waiting for its top speed
-    e.trip_phase = estimate::TripPhase::kUnknown;
-    e.state_source = StateSource::kFallback;
-    e.t_s = kT0 + 1;
-    EXPECT_FALSE(s.schedule(e, e.t_s));  // a dropout: still waiting
-    e.t_s = kT0 + 1 + kSpeedMissingHoldS;
-    ASSERT_TRUE(s.schedule(e, e.t_s));  // past the hold: the standard trip
-    const PredictionRequest& r = predictor.submitted.back();
+    SlowFirstTrip f(c, estimate::TripPhase::kAccelerating);
+    EXPECT_FALSE(f.submitted_first);  // waiting for its top speed
+    f.e.trip_phase = estimate::TripPhase::kUnknown;
+    f.e.state_source = StateSource::kFallback;
+    f.e.t_s = kT0 + 1;
+    EXPECT_FALSE(f.s.schedule(f.e, f.e.t_s));  // a dropout: still waiting
+    f.e.t_s = kT0 + 1 + kSpeedMissingHoldS;
+    ASSERT_TRUE(f.s.schedule(f.e, f.e.t_s));  // past the hold: the standard trip
+    const PredictionRequest& r = f.predictor.submitted.back();
     ASSERT_EQ(r.trips.size(), 1u);
     EXPECT_EQ(r.trips[0].source, TripProfileSource::kStandard);
   }
