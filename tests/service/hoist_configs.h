@@ -9,9 +9,20 @@
 #include <fstream>
 #include <string>
 
+#include <unistd.h>
+
 #include "catenary/config/daemon_config.h"
 
 namespace catenary::testing {
+
+// ctest runs the tests in parallel processes that all write the same two files: each writes
+// a private file and renames it into place (rename(2) is atomic), so that no reader ever
+// sees a file another process has just truncated.
+inline void write_file_atomically(const std::filesystem::path& path, const std::string& text) {
+  const std::filesystem::path temporary = path.string() + "." + std::to_string(::getpid()) + ".tmp";
+  { std::ofstream(temporary) << text; }
+  std::filesystem::rename(temporary, path);
+}
 
 inline config::MonitorConfig paper_monitor_config() {
   std::string error;
@@ -25,7 +36,7 @@ inline config::MonitorConfig paper_monitor_config() {
 inline config::MonitorConfig second_hoist_monitor_config() {
   const std::filesystem::path dir = std::filesystem::path(CATENARY_BINARY_DIR) / "second-hoist-config";
   std::filesystem::create_directories(dir);
-  std::ofstream(dir / "hoist.json") << R"({
+  write_file_atomically(dir / "hoist.json", R"({
     "name": "an invented six-rope hoist", "site": "testmine", "hoist": "aux",
     "geometry": {"hoisting_height_m": 900, "wheel_radius_m": 2.8, "catenary_length_m": 61, "clear_spacing_mm": 300},
     "masses": {"sheave_equivalent_kg": 11000, "payload_kg": 30000, "container_kg": 38000, "attached_parts_kg": 9000},
@@ -34,12 +45,12 @@ inline config::MonitorConfig second_hoist_monitor_config() {
     "limits": {"groove_deflection_mm": 1.5},
     "standard_trip": {"distance_m": 900, "cruise_speed_m_per_s": 12, "acceleration_m_per_s2": 0.8,
                       "deceleration_m_per_s2": 0.8, "direction": "descending", "load": "empty"},
-    "gravity_m_per_s2": 9.81})";
-  std::ofstream(dir / "catenaryd.json") << R"({
+    "gravity_m_per_s2": 9.81})");
+  write_file_atomically(dir / "catenaryd.json", R"({
     "hoist_file": "hoist.json",
     "broker": {"host": "127.0.0.1"},
     "cylinders": {"effective_area_m2": 0.025},
-    "state_dir": "state"})";
+    "state_dir": "state"})");
   std::string error;
   auto c = config::load_daemon_config((dir / "catenaryd.json").string(), &error);
   EXPECT_TRUE(c) << error;
