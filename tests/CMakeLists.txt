@@ -4,11 +4,29 @@ set(CMAKE_UNITY_BUILD OFF)
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# The test sources' compile time is most of a build: about 12 s per file at -O3, half of it
+# parsing GoogleTest, nlohmann-json, Eigen and spdlog again for each file. So the test
+# sources are compiled at -O1 (what they run is the product's code, in its libraries at the
+# build's own level) and share one precompiled header of those libraries. GCC uses the
+# header only where the options it depends on match (the same usage requirements, linked
+# through catenary_test_pch below, and -O1); elsewhere it reads the headers as before.
+find_package(spdlog REQUIRED)
+add_library(catenary_test_pch STATIC test_pch.cc)
+target_link_libraries(catenary_test_pch PUBLIC GTest::gtest nlohmann_json::nlohmann_json Eigen3::Eigen spdlog::spdlog
+                                        PRIVATE catenary_warnings)
+# GCC 12 at -O1 reports false overflows in std::string's operator+ (-Wstringop-overflow).
+target_compile_options(catenary_test_pch PUBLIC -O1 $<$<CXX_COMPILER_ID:GNU>:-Wno-stringop-overflow>)
+target_precompile_headers(catenary_test_pch PRIVATE
+  <gtest/gtest.h> <nlohmann/json.hpp> <Eigen/Dense> <spdlog/spdlog.h>
+  <algorithm> <chrono> <cmath> <filesystem> <fstream> <functional> <map> <memory> <optional>
+  <set> <sstream> <string> <thread> <vector>)
+
 # One executable per area; each test case is registered with CTest on its own.
 function(catenary_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main catenary_warnings)
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main catenary_test_pch catenary_warnings)
+  target_precompile_headers(${name} REUSE_FROM catenary_test_pch)
   target_compile_definitions(${name} PRIVATE
     CATENARY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     CATENARY_BINARY_DIR="${PROJECT_BINARY_DIR}")
