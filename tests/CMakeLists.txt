@@ -7,9 +7,10 @@ include(GoogleTest)
 # The test sources' compile time is most of a build: about 12 s per file at -O3, half of it
 # parsing GoogleTest, nlohmann-json, Eigen and spdlog again for each file. So the test
 # sources are compiled at -O1 (what they run is the product's code, in its libraries at the
-# build's own level) and share one precompiled header of those libraries. GCC uses the
-# header only where the options it depends on match (the same usage requirements, linked
-# through catenary_test_pch below, and -O1); elsewhere it reads the headers as before.
+# build's own level) and share one precompiled header of those libraries. GCC can use the
+# header only where the options it depends on match: every test links catenary_test_pch for
+# the same usage requirements and -O1. CMake adds -Winvalid-pch, so with warnings as errors
+# a test whose options stop matching fails to build instead of quietly losing the header.
 find_package(spdlog REQUIRED)
 add_library(catenary_test_pch STATIC test_pch.cc)
 target_link_libraries(catenary_test_pch PUBLIC GTest::gtest nlohmann_json::nlohmann_json Eigen3::Eigen spdlog::spdlog
