@@ -126,13 +126,8 @@ void CruiseSolution::state(double t, Eigen::VectorXd* q, Eigen::VectorXd* v) con
   physical_state(*modes_, scales_, modal_state(t), q, v);
 }
 
-CruiseSolution::Terms CruiseSolution::terms(const std::vector<bool>& keep, const std::vector<bool>& resolve,
-                                            double unresolved_m) const {
+CruiseSolution::Terms CruiseSolution::terms(const std::vector<bool>& keep, bool resolve_all) const {
   Terms t;
-  t.unresolved_m = unresolved_m;
-  for (double om : omega_) t.resolved_rad_per_s = std::max(t.resolved_rad_per_s, std::abs(om));
-  for (Eigen::Index k = 0; k < lambda_.size(); ++k)
-    if (resolve[size_t(k)]) t.resolved_rad_per_s = std::max(t.resolved_rad_per_s, std::abs(lambda_(k).imag()));
   const double T = duration_s_;
   std::vector<cd> free(static_cast<size_t>(alpha0_.size()));
   for (Eigen::Index k = 0; k < alpha0_.size(); ++k) free[size_t(k)] = alpha0_(k);
@@ -166,6 +161,23 @@ CruiseSolution::Terms CruiseSolution::terms(const std::vector<bool>& keep, const
     t.c.push_back(forced[i] + boundary_[i]);
     t.s.push_back(cd(0, omega_[i]));
   }
+  // Resolved (16 samples per period): the secular terms and every exponential whose
+  // coefficient is above kResolved of the largest term's; the others' magnitudes, a bound on
+  // their part of y at any instant, widen the window of candidate peaks instead. A groove
+  // harmonic of a tenth of a millimetre at a high order, or a mode barely excited, then no
+  // longer sets the sampling rate of a response of centimetres.
+  double largest = 0;
+  for (const cd& c : t.c) largest = std::max(largest, magnitude(c));
+  for (const cd& c : t.rc) largest = std::max(largest, magnitude(c) * T);
+  for (size_t j = 0; j < t.c.size(); ++j) {
+    const double m = magnitude(t.c[j]);
+    if (resolve_all || m > kResolved * largest)
+      t.resolved_rad_per_s = std::max(t.resolved_rad_per_s, std::abs(t.s[j].imag()));
+    else
+      t.unresolved_m += m;
+  }
+  for (size_t j = 0; j < t.rs.size(); ++j)
+    t.resolved_rad_per_s = std::max({t.resolved_rad_per_s, std::abs(t.rs[j].imag()), std::abs((t.rs[j] + t.rd[j]).imag())});
   return t;
 }
 
@@ -335,7 +347,7 @@ double CruiseSolution::bound_m() const {
 
 void CruiseSolution::sample_displacement(double first, double step, size_t count, std::vector<double>* out) const {
   const size_t n = static_cast<size_t>(alpha0_.size());
-  const Terms t = terms(std::vector<bool>(n, true), std::vector<bool>(n, true), 0.0);
+  const Terms t = terms(std::vector<bool>(n, true), true);
   constexpr size_t kResync = 256;  // steps between exact recomputations (rounding 1e-16 a step)
   std::vector<cd> z(t.c.size()), r(t.c.size()), zr(t.rc.size()), rr(t.rc.size());
   for (size_t j = 0; j < t.c.size(); ++j) r[j] = std::exp(t.s[j] * step);
@@ -367,23 +379,23 @@ Peak CruiseSolution::peak() const {
   // is all of y at creep speeds, where the modes hardly move).
   double largest = *std::max_element(bound.begin(), bound.end());
   for (const cd& w : boundary_) largest = std::max(largest, magnitude(w));
-  // Sampled: the modes above kNegligible of the largest; sampled finely enough for their
-  // own frequency: those above kResolved of it (and the forcing). The others' whole share
-  // widens the window of candidate peaks (refine_peak).
-  std::vector<bool> keep(static_cast<size_t>(n)), resolve(static_cast<size_t>(n));
-  double left_out = 0, unresolved = 0;
+  // Sampled: the modes above kNegligible of the largest (the others are left out); each
+  // exponential finely enough for its own frequency when it is above kResolved of the
+  // largest term (terms()).
+  std::vector<bool> keep(static_cast<size_t>(n));
+  double left_out = 0;
   for (int k = 0; k < n; ++k) {
     const double b = bound[size_t(k)];
     keep[size_t(k)] = b > kNegligible * largest;
-    resolve[size_t(k)] = b > kResolved * largest;
     if (!keep[size_t(k)]) left_out += b;
-    else if (!resolve[size_t(k)]) unresolved += b;
   }
-  Peak p = peak_of(terms(keep, resolve, unresolved));
-  if (left_out > 10 * kNegligible * p.value_m) {
+  const Terms first = terms(keep, false);
+  Peak p = peak_of(first);
+  // Again with every mode and every exponential resolved when what was left out or sampled
+  // coarser could matter against the peak found (the terms cancel to a small y).
+  if (left_out > 10 * kNegligible * p.value_m || first.unresolved_m > kUnresolvedShare * p.value_m) {
     std::fill(keep.begin(), keep.end(), true);
-    std::fill(resolve.begin(), resolve.end(), true);
-    p = peak_of(terms(keep, resolve, 0.0));
+    p = peak_of(terms(keep, true));
   }
   return p;
 }

@@ -195,6 +195,32 @@ TEST(CruiseResponse, PeakIsTheMaximumBetweenSamples) {
   EXPECT_NEAR(p.time_s, at, 2e-3);
 }
 
+// A response of centimetres (mode 1 plucked, the 2nd harmonic at 1.3 Hz) with small fast
+// parts: mode 9 plucked at 2.5e-3 of mode 1 (about 12 Hz) and a 6th harmonic of 5 um (4 Hz).
+// Their exponentials are below kResolved (3e-3) of the largest, so the peak search samples y
+// for the slow terms only (16 a period of 1.35 Hz instead of 12 Hz) and widens its window of
+// candidates by their magnitudes. The maximum is that of y sampled every 0.25 ms over the
+// whole cruise (the grid's own error there: 1 - cos(2 pi 12 Hz 0.125 ms) = 4.5e-5 of the
+// fast part, 5e-7 of the slow) to the modes the search leaves out, below 10 kNegligible =
+// 1e-3 of the peak in all (else it searches again with them); a missed crest of the fast
+// part would cost up to twice its share, 5e-3.
+TEST(CruiseResponse, SmallFastTermsDoNotHideThePeak) {
+  const Span sp{121e3, 9.47, 2.25};
+  const GrooveExcitation sheave({{2, 4.53e-3, 0.0}, {6, 5e-6, 0.7}});
+  Eigen::VectorXd q0 = Eigen::VectorXd::Zero(16);
+  q0(0) = 0.02;
+  q0(8) = 5e-5;
+  for (double zeta : {0.0, 0.01}) {
+    const Closed sol = closed_cruise(sp, GrooveExcitation(), sheave, 0.3, 40, zeta, q0, {});
+    std::vector<double> y;
+    sol->sample_displacement(0, 2.5e-4, size_t(40 / 2.5e-4) + 1, &y);
+    const double fine = max_abs(y);
+    const Peak p = sol->peak();
+    EXPECT_NEAR(p.value_m / fine, 1.0, 1e-3) << "zeta " << zeta;
+    EXPECT_NEAR(std::abs(sol->displacement_m(p.time_s)) / p.value_m, 1.0, 1e-4) << "zeta " << zeta;
+  }
+}
+
 
 // Cruises of the paper's span for the sampling and the bound: plucked and forced (three
 // harmonics on both grooves), undamped and damped; forced from rest; and from rest exactly

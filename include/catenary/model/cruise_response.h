@@ -65,13 +65,16 @@ class CruiseSolution {
   Eigen::VectorXcd modal_state(double t_s) const;  // alpha(t)
 
   // max |y| over [0, duration]: y sampled at 16 points per period of its fastest significant
-  // component, every near-top local maximum refined by a parabola, the best few by Newton
+  // exponential, every near-top local maximum refined by a parabola, the best few by Newton
   // steps on y' = 0 with the exact derivatives. Each mode's whole share of y is bounded
   // (|output_k| (|alpha_k(0)| + sum |g| min(T, 2/|a - lambda_k|))): modes bounded below
-  // kNegligible of the largest share (a mode's or a groove harmonic's at x_out) are left out (and the search repeated with them when their
-  // bounds add up to more than 10 kNegligible of the peak), modes below kResolved of it are
-  // summed but not resolved by the sampling (the window of candidate peaks widens by twice
-  // their bounds, and the Newton steps see them).
+  // kNegligible of the largest share (a mode's or a groove harmonic's at x_out) are left
+  // out. Of the rest, y's exponentials (a mode's free part, a harmonic's forced part with the
+  // grooves' own motion) with a coefficient below kResolved of the largest are summed but
+  // not resolved by the sampling: the window of candidate peaks widens by twice their
+  // magnitudes, and the Newton steps see them. The search is repeated with every mode and
+  // every exponential resolved when the left-out bounds add up to more than 10 kNegligible
+  // of the peak found, or the unresolved magnitudes to more than kUnresolvedShare of it.
   Peak peak() const;
   // An upper bound on |y| over [0, duration] without sampling: the sum of the magnitudes of
   // y's exponentials (each mode's free part, each harmonic's forced part with the grooves'
@@ -85,6 +88,7 @@ class CruiseSolution {
   void sample_displacement(double first_s, double step_s, size_t count, std::vector<double>* out) const;
   static constexpr double kNegligible = 1e-4;
   static constexpr double kResolved = 3e-3;
+  static constexpr double kUnresolvedShare = 1e-2;
 
   double duration_s() const { return duration_s_; }
   double theta_end_rad() const { return theta0_ + rate_ * duration_s_; }
@@ -100,9 +104,9 @@ class CruiseSolution {
     std::vector<std::complex<double>> c, s;        // plain exponentials
     std::vector<std::complex<double>> rc, rs, rd;  // secular terms
     double resolved_rad_per_s = 0;                 // the fastest frequency to resolve
-    double unresolved_m = 0;                       // bound on the kept modes sampled coarser
+    double unresolved_m = 0;                       // bound on the exponentials sampled coarser
   };
-  Terms terms(const std::vector<bool>& keep, const std::vector<bool>& resolve, double unresolved_m) const;
+  Terms terms(const std::vector<bool>& keep, bool resolve_all) const;
   std::vector<double> mode_bounds() const;  // each mode's whole share of |y|, as in bound_m
   Peak peak_of(const Terms& t) const;
 
