@@ -29,21 +29,23 @@ std::optional<double> dominant_frequency_hz(const std::vector<double>& x, double
   fft.fwd(spectrum, w);
   const double df = 1.0 / (double(padded) * dt);
   const size_t first = std::max<size_t>(1, static_cast<size_t>(std::ceil(min_hz / df)));
+  // The largest |X_k| by |X_k|^2 (no square root or hypot per bin: the spectrum is tens of
+  // thousands of bins), log |X| = log(|X|^2)/2 at the three bins of the parabola.
   size_t best = 0;
-  double best_mag = 0;
+  double best_norm = 0;
   for (size_t k = first; k + 1 < padded / 2; ++k) {
-    const double mag = std::abs(spectrum[k]);
-    if (mag > best_mag) {
-      best_mag = mag;
+    const double norm = std::norm(spectrum[k]);
+    if (norm > best_norm) {
+      best_norm = norm;
       best = k;
     }
   }
-  if (best == 0 || best_mag == 0) return std::nullopt;
+  if (best == 0 || best_norm == 0) return std::nullopt;
   double offset = 0;
   if (best > first) {
-    const double lm = std::log(std::abs(spectrum[best - 1]) + 1e-300);
-    const double l0 = std::log(best_mag);
-    const double lp = std::log(std::abs(spectrum[best + 1]) + 1e-300);
+    const double lm = 0.5 * std::log(std::norm(spectrum[best - 1]) + 1e-300);
+    const double l0 = 0.5 * std::log(best_norm);
+    const double lp = 0.5 * std::log(std::norm(spectrum[best + 1]) + 1e-300);
     const double denom = lm - 2 * l0 + lp;
     if (denom < 0) offset = 0.5 * (lm - lp) / denom;
   }
