@@ -164,8 +164,8 @@ CruiseSolution::Terms CruiseSolution::terms(const std::vector<bool>& keep, bool 
   // Resolved (16 samples per period): the secular terms and every exponential whose
   // coefficient is above kResolved of the largest term's; the others' magnitudes, a bound on
   // their part of y at any instant, widen the window of candidate peaks instead. A groove
-  // harmonic of a tenth of a millimetre at a high order, or a mode barely excited, then no
-  // longer sets the sampling rate of a response of centimetres.
+  // harmonic of a few micrometres at a high order, or a mode barely excited, then no longer
+  // sets the sampling rate of a response of centimetres.
   double largest = 0;
   for (const cd& c : t.c) largest = std::max(largest, magnitude(c));
   for (const cd& c : t.rc) largest = std::max(largest, magnitude(c) * T);
