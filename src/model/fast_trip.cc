@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <list>
+#include <mutex>
 #include <numbers>
 
 #include "catenary/model/galerkin.h"
@@ -82,12 +84,80 @@ std::optional<std::pair<double, double>> gyroscopic_range(const HoistParameters&
   return std::pair{lo * 1.001, hi * 1.001};
 }
 
+namespace {
+
+// The tables of the last few requests. A daemon's predictions (and a replay's) ask for
+// nearly the same eps range every time, the advisory's envelope for one range per
+// configuration, and a table costs a few dozen eigen-solves: 6 % of a replay's time when
+// each prediction built its own. The range is snapped outward to a grid of 1/8 octave so
+// that nearby ranges share one table. A table meets its tolerance over any range it is
+// built for, and it depends on the snapped range alone, so the results depend on the
+// request only, never on what was asked before.
+constexpr size_t kCachedTables = 4;
+
+struct CachedTable {
+  int mode_count;
+  double damping_ratio, output_position, lo, hi;
+  std::shared_ptr<const ModeTable> table;
+};
+
+std::mutex& table_cache_mutex() {
+  static std::mutex m;
+  return m;
+}
+std::list<CachedTable>& table_cache() {  // most recently used first
+  static std::list<CachedTable> c;
+  return c;
+}
+
+// The grid point at or beyond eps, away from 0 (0 stays 0).
+double snap_out(double eps) {
+  if (eps == 0) return 0;
+  const double a = std::abs(eps), step = std::exp2(0.125);
+  double mag = std::exp2(std::ceil(std::log2(a) * 8) / 8);
+  while (mag < a) mag *= step;  // rounding of the logarithm
+  return std::copysign(mag, eps);
+}
+
+}  // namespace
+
 std::shared_ptr<const ModeTable> shared_mode_table(const FastTripSettings& st, double lo, double hi,
                                                    std::string* error) {
-  auto t = ModeTable::build(st.mode_count, st.damping_ratio, st.output_position, std::min(lo, 0.0),
-                            std::max(hi, 0.0), error);
-  if (!t) return nullptr;
-  return std::make_shared<const ModeTable>(std::move(*t));
+  const double want_lo = std::min(lo, 0.0), want_hi = std::max(hi, 0.0);
+  const double snap_lo = snap_out(want_lo), snap_hi = snap_out(want_hi);
+  auto same = [&](const CachedTable& c, double l, double h) {
+    return c.mode_count == st.mode_count && c.damping_ratio == st.damping_ratio &&
+           c.output_position == st.output_position && c.lo == l && c.hi == h;
+  };
+  auto lookup = [&](double l, double h) -> std::shared_ptr<const ModeTable> {
+    const std::lock_guard<std::mutex> lock(table_cache_mutex());
+    auto& cache = table_cache();
+    const auto it = std::find_if(cache.begin(), cache.end(), [&](const CachedTable& c) { return same(c, l, h); });
+    if (it == cache.end()) return nullptr;
+    cache.splice(cache.begin(), cache, it);
+    return cache.front().table;
+  };
+  auto keep = [&](double l, double h, std::shared_ptr<const ModeTable> t) {
+    const std::lock_guard<std::mutex> lock(table_cache_mutex());
+    auto& cache = table_cache();
+    if (std::none_of(cache.begin(), cache.end(), [&](const CachedTable& c) { return same(c, l, h); }))
+      cache.push_front({st.mode_count, st.damping_ratio, st.output_position, l, h, t});
+    while (cache.size() > kCachedTables) cache.pop_back();
+    return t;
+  };
+  auto build = [&](double l, double h, std::string* why) -> std::shared_ptr<const ModeTable> {
+    auto t = ModeTable::build(st.mode_count, st.damping_ratio, st.output_position, l, h, why);
+    if (!t) return nullptr;
+    return std::make_shared<const ModeTable>(std::move(*t));
+  };
+  if (auto t = lookup(snap_lo, snap_hi)) return t;
+  // Built on the snapped range; on the requested one when the wider range has no table (a
+  // damped mode that stops oscillating between the two), which is kept under its own range.
+  std::string ignored;
+  if (auto t = build(snap_lo, snap_hi, &ignored)) return keep(snap_lo, snap_hi, std::move(t));
+  if (auto t = lookup(want_lo, want_hi)) return t;
+  if (auto t = build(want_lo, want_hi, error)) return keep(want_lo, want_hi, std::move(t));
+  return nullptr;
 }
 
 std::optional<TripPlan> TripPlan::make(const HoistParameters& h, const TripProfile& trip, double payload,
