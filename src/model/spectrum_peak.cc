@@ -83,13 +83,14 @@ std::optional<double> dominant_frequency_hz(const std::vector<double>& x, double
   // The plan (twiddles) and the buffers are kept per thread: a prediction takes many
   // spectra. The result does not depend on them.
   thread_local Eigen::FFT<double> fft;
-  thread_local std::vector<double> w, coarse_in;
+  thread_local std::vector<double> w, hann, coarse_in;
   thread_local std::vector<std::complex<double>> spectrum;
-  w.resize(n);
-  for (size_t i = 0; i < n; ++i) {
-    const double hann = 0.5 - 0.5 * std::cos(2 * pi * double(i) / double(n - 1));
-    w[i] = (x[i] - mean) * hann;
+  if (hann.size() != n) {  // the records of one plan's trips have one length
+    hann.resize(n);
+    for (size_t i = 0; i < n; ++i) hann[i] = 0.5 - 0.5 * std::cos(2 * pi * double(i) / double(n - 1));
   }
+  w.resize(n);
+  for (size_t i = 0; i < n; ++i) w[i] = (x[i] - mean) * hann[i];
   coarse_in.assign(coarse, 0.0);
   std::copy(w.begin(), w.end(), coarse_in.begin());
   fft.fwd(spectrum, coarse_in);
