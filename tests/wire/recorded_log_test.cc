@@ -4,6 +4,11 @@
 
 #include <cmath>
 #include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
 
 namespace catenary::wire {
 namespace {
@@ -19,6 +24,31 @@ TEST(RecordedLog, TheWriterProducesTheContractLineExactly) {
   EXPECT_TRUE(format_log_line(r)->ends_with(R"(1234}", "retain": true})")) << *format_log_line(r);
   r.receive_time_s = std::nan("");
   EXPECT_FALSE(format_log_line(r));
+}
+
+TEST(RecordedLog, TextIsEscapedAsTheJsonLibraryWritesIt) {
+  // Every ASCII byte (the control characters, quote and backslash among them), multi-byte
+  // UTF-8 (2, 3 and 4 bytes) and DEL, in the payload and the topic; and a topic that is not
+  // UTF-8 (the library's replacement character). The line must be byte for byte the one
+  // built with nlohmann-json's own string serialisation.
+  std::string ascii;
+  for (int c = 1; c < 128; ++c) ascii += char(c);
+  ascii += '\0';
+  ascii += "end";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"a/b", ascii},
+      {"caf\xc3\xa9/\xe2\x82\xac", "\xf0\x9f\x98\x80 \"q\" \\ \x7f \t\n\r\b\f \x01\x1f"},
+      {"bad\xff/topic", "{}"},
+      {"t", ""},
+  };
+  for (const auto& [topic, payload] : cases) {
+    const auto line = format_log_line({2.5, topic, payload, std::nullopt});
+    ASSERT_TRUE(line);
+    const auto lib = [](const std::string& s) {
+      return nlohmann::json(s).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+    };
+    EXPECT_EQ(*line, "{\"t\": 2.500000, \"topic\": " + lib(topic) + ", \"payload\": " + lib(payload) + "}");
+  }
 }
 
 TEST(RecordedLog, WriteReadWriteIsByteIdentical) {
