@@ -93,13 +93,23 @@ namespace {
 // that nearby ranges share one table. A table meets its tolerance over any range it is
 // built for, and it depends on the snapped range alone, so the results depend on the
 // request only, never on what was asked before.
+// At most four, and 4 MiB of them in all: a table of the default 16 modes and 16 nodes holds
+// about 160 KiB, one of 64 modes several MiB (such a one is not kept).
 constexpr size_t kCachedTables = 4;
+constexpr size_t kCachedBytes = size_t(4) << 20;
 
 struct CachedTable {
   int mode_count;
   double damping_ratio, output_position, lo, hi;
   std::shared_ptr<const ModeTable> table;
 };
+
+// What a table holds: per node, its right vectors (2N x N complex), its left ones when damped
+// and 7 complex coefficients per mode.
+size_t table_bytes(const ModeTable& t) {
+  const size_t n = size_t(t.mode_count()), sides = t.damping_ratio() == 0 ? 1 : 2;
+  return size_t(t.node_count()) * (sides * 4 * n * n + 14 * n) * sizeof(double);
+}
 
 std::mutex& table_cache_mutex() {
   static std::mutex m;
@@ -138,11 +148,17 @@ std::shared_ptr<const ModeTable> shared_mode_table(const FastTripSettings& st, d
     return cache.front().table;
   };
   auto keep = [&](double l, double h, std::shared_ptr<const ModeTable> t) {
+    if (table_bytes(*t) > kCachedBytes) return t;
     const std::lock_guard<std::mutex> lock(table_cache_mutex());
     auto& cache = table_cache();
     if (std::none_of(cache.begin(), cache.end(), [&](const CachedTable& c) { return same(c, l, h); }))
       cache.push_front({st.mode_count, st.damping_ratio, st.output_position, l, h, t});
-    while (cache.size() > kCachedTables) cache.pop_back();
+    auto total = [&] {
+      size_t bytes = 0;
+      for (const CachedTable& c : cache) bytes += table_bytes(*c.table);
+      return bytes;
+    };
+    while (cache.size() > kCachedTables || total() > kCachedBytes) cache.pop_back();
     return t;
   };
   auto build = [&](double l, double h, std::string* why) -> std::shared_ptr<const ModeTable> {

@@ -205,5 +205,39 @@ TEST(FastTrip, FloorKeepsTheMaximumExactAboveIt) {
   }
 }
 
+TEST(FastTrip, SharedModeTablesDependOnTheRequestAlone) {
+  const FastTripSettings st;
+  std::string error;
+  // Nearby ranges share the table of their snapped range, which covers both.
+  const auto a = shared_mode_table(st, 0.0, 0.100, &error);
+  ASSERT_TRUE(a) << error;
+  const auto b = shared_mode_table(st, 0.0, 0.101, &error);
+  ASSERT_TRUE(b) << error;
+  EXPECT_EQ(a.get(), b.get());
+  EXPECT_LE(a->eps_lo(), 0.0);
+  EXPECT_GE(a->eps_hi(), 0.101);
+  EXPECT_LE(a->eps_hi(), 0.101 * std::exp2(0.125));  // snapped by at most 1/8 octave
+  // Other ranges and settings evict it; asked for again, it is rebuilt to the same numbers,
+  // so what was asked in between changes no result.
+  for (double hi : {0.12, 0.14, 0.16, 0.18}) ASSERT_TRUE(shared_mode_table(st, 0.0, hi, &error)) << hi << ": " << error;
+  FastTripSettings damped = st;
+  damped.damping_ratio = 0.01;
+  ASSERT_TRUE(shared_mode_table(damped, 0.0, 0.101, &error)) << error;
+  const auto again = shared_mode_table(st, 0.0, 0.101, &error);
+  ASSERT_TRUE(again) << error;
+  EXPECT_NE(again.get(), a.get());
+  ASSERT_EQ(again->node_count(), a->node_count());
+  for (double eps : {0.0, 0.037, 0.101}) {
+    const NormalizedModes x = a->modes(eps), y = again->modes(eps);
+    EXPECT_EQ(x.mu, y.mu) << eps;
+    EXPECT_EQ(x.right, y.right) << eps;
+  }
+  // A negative range snaps away from 0 as well.
+  const auto down = shared_mode_table(st, -0.101, 0.0, &error);
+  ASSERT_TRUE(down) << error;
+  EXPECT_LE(down->eps_lo(), -0.101);
+  EXPECT_GE(down->eps_hi(), 0.0);
+}
+
 }  // namespace
 }  // namespace catenary::model
