@@ -75,8 +75,8 @@ std::optional<double> dominant_frequency_hz(const std::vector<double>& x, double
   // The fine grid is the DFT of the record zero-padded to padded >= 4n points (bins 4x
   // finer than the record's); the coarse grid, padded / 4 >= n points, holds every 4th of its
   // bins exactly (X_coarse[k] = X_fine[4k]). A trip's record is thousands of samples: the
-  // coarse FFT finds the peak's neighbourhood and the few fine bins there are summed
-  // directly, a quarter of the work of the padded FFT for the same answer.
+  // coarse FFT (a quarter of the padded one's length) finds the peak's neighbourhood and the
+  // few fine bins there are summed directly: the same answer for about half the time.
   size_t coarse = 1;
   while (coarse < n) coarse <<= 1;
   const size_t padded = 4 * coarse;
