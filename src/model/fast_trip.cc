@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <list>
 #include <mutex>
 #include <numbers>
@@ -318,6 +319,16 @@ bool TripPlan::run_newmark(const Phase& ph, double b, Eigen::VectorXd* q, Eigen:
 }
 
 FastTripResult TripPlan::run(double b, bool dominant, double floor_m) const {
+  return run_phases(b, dominant, floor_m, false);
+}
+
+std::optional<double> TripPlan::dominant_frequency_hz(double b) const {
+  const FastTripResult r = run_phases(b, true, std::numeric_limits<double>::infinity(), true);
+  if (!r.ok) return std::nullopt;
+  return r.dominant_frequency_hz;
+}
+
+FastTripResult TripPlan::run_phases(double b, bool dominant, double floor_m, bool spectrum_only) const {
   FastTripResult r;
   const double slack = 1e-9 * std::max(1.0, b_hi_);
   if (!(b >= b_lo_ - slack && b <= b_hi_ + slack)) {
@@ -420,12 +431,14 @@ FastTripResult TripPlan::run(double b, bool dominant, double floor_m) const {
         for (double t = first; t < t1 || (s + 1 == segments && t <= t1); t += kSpectrumStepS) ++count;
         sol.sample_displacement(first - t0, kSpectrumStepS, count, &spectrum);
       }
+      if (spectrum_only && s + 1 == segments) break;  // the record is whole: nothing after it counts
       alpha = sol.modal_state(in.duration_s);
       if (s + 1 == segments) physical_state(modes, scales[s], alpha, &q, &v);
     }
+    if (spectrum_only) break;
   }
   r.cruise_tension_n = cruise_tension_n(b);
-  if (dominant && spectrum.size() >= 8) r.dominant_frequency_hz = dominant_frequency_hz(spectrum, kSpectrumStepS);
+  if (dominant && spectrum.size() >= 8) r.dominant_frequency_hz = model::dominant_frequency_hz(spectrum, kSpectrumStepS);
   r.ok = std::isfinite(r.max_abs_displacement_m);
   if (!r.ok) r.message = "the response is not finite";
   return r;

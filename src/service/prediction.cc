@@ -152,12 +152,16 @@ PredictionResult predict(const PredictionRequest& r) {
     out.ok = true;
     const model::GrooveExcitation drum(r.drum), sheave(cat.sheave);
     BandWorst best;
+    // The worst trip's plan (or, without one, its Newmark dominant frequency): its cruise's
+    // dominant frequency is taken once, after every trip.
+    std::optional<model::TripPlan> best_plan;
+    std::optional<double> best_dominant;
     for (size_t i = 0; i < trips.size() && out.ok; ++i) {
       const PredictionTrip& t = trips[i];
       const std::vector<double> samples = band_samples(r, cat, i);
       std::string why;
       model::PlanFailure failure = model::PlanFailure::kNone;
-      const auto plan = model::TripPlan::make(r.hoist, t.trip, t.payload_kg, drum, sheave, fs, samples.front(),
+      auto plan = model::TripPlan::make(r.hoist, t.trip, t.payload_kg, drum, sheave, fs, samples.front(),
                                               samples.back(), &why, table, &failure);
       BandWorst w;
       std::optional<double> dominant;
@@ -189,11 +193,13 @@ PredictionResult predict(const PredictionRequest& r) {
       if (w.amplitude_m > best.amplitude_m) {
         best = w;
         out.trip_index = static_cast<int>(i);
-        // The dominant frequency of the worst trip's cruise: one spectrum, for it alone.
-        out.dominant_hz = plan ? plan->run(w.b, true).dominant_frequency_hz : dominant;
+        best_plan = std::move(plan);
+        best_dominant = dominant;
       }
     }
     if (out.ok) {
+      // The dominant frequency of the worst trip's cruise: one spectrum, for it alone.
+      out.dominant_hz = best_plan ? best_plan->dominant_frequency_hz(best.b) : best_dominant;
       const PredictionTrip& t = trips[size_t(out.trip_index)];
       out.max_amplitude_m = best.amplitude_m;
       out.imbalance_at_max = best.b;

@@ -205,6 +205,35 @@ TEST(FastTrip, FloorKeepsTheMaximumExactAboveIt) {
   }
 }
 
+// The dominant frequency alone (what a prediction asks of its worst b) is the one the whole
+// run gives, to the bit: the same record, the same spectrum; only the maximum's search and
+// the deceleration are left out. Across the paper's band (its resonance included), on the
+// second hoist, at a creep speed (a cruise of many segments), and on a triangular trip (no
+// cruise: none either way).
+TEST(FastTrip, DominantFrequencyAloneIsTheWholeRunsOne) {
+  Case creep = paper_case();
+  creep.trip.cruise_speed_m_per_s = 1.0;
+  Case triangular = second_case();
+  triangular.trip.distance_m = 40;
+  int compared = 0;
+  for (const Case& c : {paper_case(), second_case(), creep, triangular}) {
+    std::string error;
+    const auto plan = TripPlan::make(c.hoist, c.trip, c.payload_kg, c.drum, c.sheave, {}, 0.8, 1.2, &error);
+    ASSERT_TRUE(plan) << error;
+    for (int i = 0; i <= 8; ++i) {
+      const double b = 0.8 + 0.05 * i;
+      const FastTripResult whole = plan->run(b, true);
+      ASSERT_TRUE(whole.ok) << whole.message;
+      const std::optional<double> alone = plan->dominant_frequency_hz(b);
+      ASSERT_EQ(alone.has_value(), whole.dominant_frequency_hz.has_value()) << "b " << b;
+      if (!alone) continue;
+      EXPECT_EQ(*alone, *whole.dominant_frequency_hz) << "b " << b;
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 27);  // three trips with a cruise, nine b each
+}
+
 TEST(FastTrip, SharedModeTablesDependOnTheRequestAlone) {
   const FastTripSettings st;
   std::string error;

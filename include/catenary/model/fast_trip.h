@@ -93,6 +93,10 @@ class TripPlan {
   // searched. The result's max_abs_displacement_m is exact when >= floor_m; below it, the
   // trip's maximum is only known to be < floor_m. 0 (the default) is always exact.
   FastTripResult run(double imbalance, bool dominant = false, double floor_m = 0) const;
+  // The cruise's dominant frequency at b alone: the same value as run(b, true) gives, without
+  // what it does not need (the maximum's search, the phases after the cruise). nullopt
+  // without a cruise, or when the phases up to the cruise's end fail (the critical speed).
+  std::optional<double> dominant_frequency_hz(double imbalance) const;
 
   const SpeedProfile& speed() const { return speed_; }
   const std::shared_ptr<const ModeTable>& table() const { return table_; }
@@ -110,6 +114,9 @@ class TripPlan {
     double speed_m_per_s = 0;
   };
   bool run_newmark(const Phase& ph, double b, Eigen::VectorXd* q, Eigen::VectorXd* v, Peak* peak) const;
+  // run()'s phases; spectrum_only: the cruise's record alone (no peak searched, nothing after
+  // the cruise run), for dominant_frequency_hz.
+  FastTripResult run_phases(double b, bool dominant, double floor_m, bool spectrum_only) const;
 
   HoistParameters hoist_;
   TripProfile trip_;
