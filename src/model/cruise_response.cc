@@ -32,6 +32,74 @@ inline cd divide(cd u, cd v) {
 }
 inline double magnitude(cd v) { return std::sqrt(std::norm(v)); }
 
+// y[i] = Re sum_j c_j e^{s_j (t0 + i dt)} for i < count, and the largest |y| of each block of
+// kSampleBlock samples into block_max (when not null). Blocks of 8 samples: y[8b + m] =
+// Re sum_j z_j rho_j^m, z_j = c_j e^{s_j (t0 + 8 b dt)}, eight samples of a term in two
+// vector registers; z_j is recomputed exactly every kResync blocks so that rounding cannot
+// accumulate: each block's product z_j e^{s_j 8 dt} adds at most ~4.4e-16 of |z_j|, so 1024
+// of them stay below 5e-13 of it. The exact e^{s t} (a complex exp, sincos inside) costs as
+// much as ~10 block updates of the term.
+constexpr int kSampleBlock = 8;
+void sample_exponentials(const std::vector<cd>& c, const std::vector<cd>& s, double t0, double dt, long count,
+                         double* y, double* block_max) {
+  constexpr long kResync = 1024;
+  constexpr int kBlock = kSampleBlock;
+  using Block = Eigen::Array<double, kBlock, 1>;
+  const size_t terms = c.size();
+  // z_j and e^{s_j 8 dt} as real and imaginary arrays, so that the per-block update of every
+  // term is one vectorised loop.
+  thread_local std::vector<double> zr, zi, sr, si;
+  zr.resize(terms), zi.resize(terms), sr.resize(terms), si.resize(terms);
+  std::vector<Block, Eigen::aligned_allocator<Block>> rr(terms), ri(terms);
+  for (size_t j = 0; j < terms; ++j) {
+    const cd one = std::exp(s[j] * dt);  // e^{s m dt} by powers: rounding 1e-16 per step
+    cd r = 1.0;
+    for (int m = 0; m < kBlock; ++m) {
+      rr[j](m) = r.real();
+      ri[j](m) = r.imag();
+      r *= one;
+    }
+    const cd step = std::exp(s[j] * (kBlock * dt));
+    sr[j] = step.real();
+    si[j] = step.imag();
+  }
+  const long blocks = (count + kBlock - 1) / kBlock;
+  double* __restrict__ pzr = zr.data();
+  double* __restrict__ pzi = zi.data();
+  const double* __restrict__ psr = sr.data();
+  const double* __restrict__ psi = si.data();
+  for (long b = 0; b < blocks; ++b) {
+    if (b % kResync == 0)
+      for (size_t j = 0; j < terms; ++j) {
+        const cd z = c[j] * std::exp(s[j] * (t0 + double(b * kBlock) * dt));
+        pzr[j] = z.real(), pzi[j] = z.imag();
+      }
+    // Two accumulators halve the chain of dependent additions.
+    Block out = Block::Zero(), out2 = Block::Zero();
+    size_t pair = 0;
+    for (; pair + 1 < terms; pair += 2) {
+      out += pzr[pair] * rr[pair] - pzi[pair] * ri[pair];
+      out2 += pzr[pair + 1] * rr[pair + 1] - pzi[pair + 1] * ri[pair + 1];
+    }
+    if (pair < terms) out += pzr[pair] * rr[pair] - pzi[pair] * ri[pair];
+    out += out2;
+    for (size_t j = 0; j < terms; ++j) {
+      const double nr = pzr[j] * psr[j] - pzi[j] * psi[j];
+      pzi[j] = pzr[j] * psi[j] + pzi[j] * psr[j];
+      pzr[j] = nr;
+    }
+    const long first = b * kBlock;
+    if (first + kBlock <= count) {
+      Eigen::Map<Block>(y + first) = out;
+      if (block_max) block_max[b] = out.abs().maxCoeff();
+    } else {
+      double bm = 0;
+      for (long m = 0; first + m < count; ++m) y[first + m] = out(m), bm = std::max(bm, std::abs(out(m)));
+      if (block_max) block_max[b] = bm;
+    }
+  }
+}
+
 }  // namespace
 
 cd exp_divided_difference(cd a, cd b, double t) {
@@ -212,68 +280,10 @@ Peak CruiseSolution::peak_of(const Terms& t) const {
   const double dt = T / double(count - 1);
   thread_local std::vector<double> y, block_max;
   y.resize(static_cast<size_t>(count));
-  // Blocks of 8 samples: y[8b + m] = Re sum_j z_j rho_j^m, z_j = c_j e^{s_j 8 b dt}, eight
-  // samples of a term in two vector registers; z_j is recomputed exactly every kResync
-  // blocks so that rounding cannot accumulate: each block's product z_j e^{s_j 8 dt} adds at
-  // most ~4.4e-16 of |z_j|, so 1024 of them stay below 5e-13 of it. The exact e^{s t} (a
-  // complex exp, sincos inside) costs as much as ~10 block updates of the term.
-  constexpr long kResync = 1024;
-  constexpr int kBlock = 8;
-  using Block = Eigen::Array<double, kBlock, 1>;
-  const size_t terms = t.c.size();
-  // z_j and e^{s_j 8 dt} as real and imaginary arrays, so that the per-block update of every
-  // term is one vectorised loop.
-  thread_local std::vector<double> zr, zi, sr, si;
-  zr.resize(terms), zi.resize(terms), sr.resize(terms), si.resize(terms);
-  std::vector<Block, Eigen::aligned_allocator<Block>> rr(terms), ri(terms);
-  for (size_t j = 0; j < terms; ++j) {
-    const cd one = std::exp(t.s[j] * dt);  // e^{s m dt} by powers: rounding 1e-16 per step
-    cd r = 1.0;
-    for (int m = 0; m < kBlock; ++m) {
-      rr[j](m) = r.real();
-      ri[j](m) = r.imag();
-      r *= one;
-    }
-    const cd step = std::exp(t.s[j] * (kBlock * dt));
-    sr[j] = step.real();
-    si[j] = step.imag();
-  }
+  constexpr int kBlock = kSampleBlock;
   const long blocks = (count + kBlock - 1) / kBlock;
   block_max.resize(size_t(blocks));
-  double* __restrict__ pzr = zr.data();
-  double* __restrict__ pzi = zi.data();
-  const double* __restrict__ psr = sr.data();
-  const double* __restrict__ psi = si.data();
-  for (long b = 0; b < blocks; ++b) {
-    if (b % kResync == 0)
-      for (size_t j = 0; j < terms; ++j) {
-        const cd z = t.c[j] * std::exp(t.s[j] * (double(b * kBlock) * dt));
-        pzr[j] = z.real(), pzi[j] = z.imag();
-      }
-    // Two accumulators halve the chain of dependent additions.
-    Block out = Block::Zero(), out2 = Block::Zero();
-    size_t pair = 0;
-    for (; pair + 1 < terms; pair += 2) {
-      out += pzr[pair] * rr[pair] - pzi[pair] * ri[pair];
-      out2 += pzr[pair + 1] * rr[pair + 1] - pzi[pair + 1] * ri[pair + 1];
-    }
-    if (pair < terms) out += pzr[pair] * rr[pair] - pzi[pair] * ri[pair];
-    out += out2;
-    for (size_t j = 0; j < terms; ++j) {
-      const double nr = pzr[j] * psr[j] - pzi[j] * psi[j];
-      pzi[j] = pzr[j] * psi[j] + pzi[j] * psr[j];
-      pzr[j] = nr;
-    }
-    const long first = b * kBlock;
-    if (first + kBlock <= count) {
-      Eigen::Map<Block>(y.data() + first) = out;
-      block_max[size_t(b)] = out.abs().maxCoeff();
-    } else {
-      double bm = 0;
-      for (long m = 0; first + m < count; ++m) y[size_t(first + m)] = out(m), bm = std::max(bm, std::abs(out(m)));
-      block_max[size_t(b)] = bm;
-    }
-  }
+  sample_exponentials(t.c, t.s, 0.0, dt, count, y.data(), block_max.data());
   for (size_t j = 0; j < t.rc.size(); ++j) {
     cd e = 1.0;
     const cd r = std::exp(t.rs[j] * dt);
@@ -348,27 +358,21 @@ double CruiseSolution::bound_m() const {
 void CruiseSolution::sample_displacement(double first, double step, size_t count, std::vector<double>* out) const {
   const size_t n = static_cast<size_t>(alpha0_.size());
   const Terms t = terms(std::vector<bool>(n, true), true);
+  const size_t start = out->size();
+  out->resize(start + count);
+  double* y = out->data() + start;
+  // The exponentials as peak_of samples them (blocks of 8, exact every 8192 samples).
+  sample_exponentials(t.c, t.s, first, step, long(count), y, nullptr);
   constexpr size_t kResync = 256;  // steps between exact recomputations (rounding 1e-16 a step)
-  std::vector<cd> z(t.c.size()), r(t.c.size()), zr(t.rc.size()), rr(t.rc.size());
-  for (size_t j = 0; j < t.c.size(); ++j) r[j] = std::exp(t.s[j] * step);
-  for (size_t j = 0; j < t.rc.size(); ++j) rr[j] = std::exp(t.rs[j] * step);
-  out->reserve(out->size() + count);
-  for (size_t i = 0; i < count; ++i) {
-    const double time = first + double(i) * step;
-    if (i % kResync == 0) {
-      for (size_t j = 0; j < t.c.size(); ++j) z[j] = t.c[j] * std::exp(t.s[j] * time);
-      for (size_t j = 0; j < t.rc.size(); ++j) zr[j] = t.rc[j] * std::exp(t.rs[j] * time);
+  for (size_t j = 0; j < t.rc.size(); ++j) {  // rc e^{rs t} t phi1(rd t)
+    const cd r = std::exp(t.rs[j] * step);
+    cd z;
+    for (size_t i = 0; i < count; ++i) {
+      const double time = first + double(i) * step;
+      if (i % kResync == 0) z = t.rc[j] * std::exp(t.rs[j] * time);
+      y[i] += (z * time * phi1_small(t.rd[j] * time)).real();
+      z *= r;
     }
-    double y = 0;
-    for (size_t j = 0; j < z.size(); ++j) {
-      y += z[j].real();
-      z[j] *= r[j];
-    }
-    for (size_t j = 0; j < zr.size(); ++j) {  // rc e^{rs t} t phi1(rd t)
-      y += (zr[j] * time * phi1_small(t.rd[j] * time)).real();
-      zr[j] *= rr[j];
-    }
-    out->push_back(y);
   }
 }
 

@@ -243,8 +243,10 @@ std::vector<Closed> sample_cruises() {
 }
 
 // y sampled by the recurrence (what the dominant frequency's spectrum takes) is y in closed
-// form at those instants: rounding of 256 products a term between exact restarts, 1e-13 of
-// the peak or so; 1e-9 leaves room and still catches a wrong term or a step off by one.
+// form at those instants: rounding of the products between exact restarts (every 1024
+// blocks of 8 samples for the exponentials, 5e-13 of each term; every 256 samples for the
+// secular ones); 1e-9 of the peak leaves room and still catches a wrong term or a step off
+// by one.
 // On every case of sample_cruises().
 TEST(CruiseResponse, SampledDisplacementIsTheClosedForm) {
   const std::vector<Closed> cases = sample_cruises();
