@@ -112,6 +112,10 @@ void Monitor::publish(Kind kind, std::string path, const nlohmann::json& payload
   out.push_back({kind, std::move(path), json::dump_payload(payload), std::nullopt});
 }
 
+void Monitor::publish(Kind kind, std::string path, std::string payload, std::vector<wire::OutMessage>& out) const {
+  out.push_back({kind, std::move(path), std::move(payload), std::nullopt});
+}
+
 void Monitor::read_back(const std::vector<wire::OutMessage>& answers, double wall_s, std::vector<wire::OutMessage>& out) {
   const double now_s = clock(wall_s);
   for (const wire::OutMessage& m : answers) {

@@ -8,6 +8,7 @@ add_library(catenary_wire
   command.cc
   estimate_payloads.cc
   forecast_payload.cc
+  json_writer.cc
   message_ingest.cc
   origin.cc
   payload_decoder.cc

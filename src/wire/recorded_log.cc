@@ -9,6 +9,7 @@
 
 #include "catenary/json/reader.h"
 #include "catenary/wire/detail/decode_paths.h"
+#include "catenary/wire/detail/json_writer.h"
 #include "padded_json.h"
 #include "text_scan.h"
 
@@ -59,53 +60,20 @@ std::optional<std::string> base64_decode(std::string_view text) {
   return out;
 }
 
-// The JSON string literal of valid UTF-8 text, byte for byte what nlohmann-json's dump
-// writes (ensure_ascii off): " and \ escaped, U+0000..U+001F as \b \t \n \f \r or \u00xx,
-// everything else as is. Every record of a log goes through here (a replay's --out takes
-// thousands a second) and the library decodes each code point to find those few bytes.
-std::string quoted_utf8(std::string_view s) {
-  std::string out;
-  out.reserve(s.size() + s.size() / 8 + 2);
-  out += '"';
-  size_t copied = 0;  // s[copied, i) is still to be appended as is
-  for (size_t i = 0; i < s.size(); ++i) {
-    const unsigned char c = static_cast<unsigned char>(s[i]);
-    if (c >= 0x20 && c != '"' && c != '\\') continue;
-    out.append(s.substr(copied, i - copied));
-    copied = i + 1;
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\b': out += "\\b"; break;
-      case '\t': out += "\\t"; break;
-      case '\n': out += "\\n"; break;
-      case '\f': out += "\\f"; break;
-      case '\r': out += "\\r"; break;
-      default: {
-        char code[7];
-        std::snprintf(code, sizeof code, "\\u%04x", unsigned(c));
-        out += code;
-      }
-    }
-  }
-  out.append(s.substr(copied));
-  out += '"';
-  return out;
-}
-
-// Any text: the library for what is not valid UTF-8 (it writes U+FFFD for the bad bytes).
-std::string quoted(const std::string& s) {
-  if (detail::valid_utf8(s)) return quoted_utf8(s);
-  return json(s).dump(-1, ' ', false, json::error_handler_t::replace);
-}
-
 }  // namespace
 
 std::optional<std::string> format_log_line(const LogRecord& r) {
   if (!std::isfinite(r.receive_time_s) || r.topic.empty()) return std::nullopt;
-  std::string line = "{\"t\": " + fmt::format("{:.6f}", r.receive_time_s) + ", \"topic\": " + quoted(r.topic);
-  if (detail::valid_utf8(r.payload)) line += ", \"payload\": " + quoted_utf8(r.payload);
-  else line += ", \"payload_base64\": \"" + base64_encode(r.payload) + "\"";
+  // The topic and the payload escaped directly (detail::append_quoted): every record of a
+  // log goes through here, and a replay's --out takes thousands a second.
+  std::string line = "{\"t\": " + fmt::format("{:.6f}", r.receive_time_s) + ", \"topic\": ";
+  detail::append_quoted(line, r.topic);
+  if (detail::valid_utf8(r.payload)) {
+    line += ", \"payload\": ";
+    detail::append_quoted_utf8(line, r.payload);
+  } else {
+    line += ", \"payload_base64\": \"" + base64_encode(r.payload) + "\"";
+  }
   if (r.retain) line += std::string(", \"retain\": ") + (*r.retain ? "true" : "false");
   line += "}";
   return line;

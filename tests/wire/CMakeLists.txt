@@ -4,6 +4,7 @@ catenary_test(wire_tests
     bad_payloads_test.cc
     decode_paths_test.cc
     forecast_payload_test.cc
+    estimate_payloads_test.cc
     health_payload_test.cc
     message_ingest_test.cc
     origin_test.cc

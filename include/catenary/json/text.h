@@ -7,8 +7,9 @@
 
 namespace catenary::json {
 
-// Compact text (", " and ": " separators as nlohmann writes them with indent -1); invalid
-// UTF-8 in strings is replaced by U+FFFD instead of throwing.
+// Compact text (no spaces: nlohmann's dump with indent -1), members sorted by key; invalid
+// UTF-8 in strings is replaced by U+FFFD instead of throwing. The estimate payloads write
+// this same text directly (wire/detail/json_writer.h).
 std::string dump_payload(const nlohmann::json& j);
 
 // A number, or null when NaN or infinite (which JSON cannot carry).

@@ -146,6 +146,8 @@ class Monitor {
   void emit(const std::vector<alarm::AlarmTransition>& transitions, std::vector<wire::OutMessage>& out);
   void publish(wire::Kind kind, std::string path, const nlohmann::json& payload,
                std::vector<wire::OutMessage>& out) const;
+  // A payload already written as text (wire/estimate_payloads.h).
+  void publish(wire::Kind kind, std::string path, std::string payload, std::vector<wire::OutMessage>& out) const;
 
   // The clock: the caller's, plus in event-clock mode the lead of the newest sample over it.
   double clock(double now_s) const { return now_s + lead_s_; }
