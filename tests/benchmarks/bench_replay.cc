@@ -2,7 +2,9 @@
 // what `catenaryd --replay` runs): the bundled paper fault case (config/scenarios/
 // paper-fault.json, synthesised once, about 207 s of sensor data at the paper's rates) and the
 // same case at 6 m/s. `x_real_time` is the log's duration over the replay's time; the target
-// is >= 1000. Baseline measured in the same run: reading the same log's records and decoding
+// is >= 1000 with the predictions on (BM_ReplayLogWithoutAdvisory: the advisory adds one speed
+// envelope per prediction/advisory_interval_s of event time, docs/service.md "Replay speed").
+// Baseline measured in the same run: reading the same log's records and decoding
 // every payload as JSON (what any replay must do at least): BM_ReplayLog's time over
 // BM_BaselineDecodeLog's says how much the estimators, the alarms and the model add on top. The decoders themselves:
 // BM_DecodeLog is what a replay runs (LogReader and decode_payload, simdjson first),
