@@ -162,7 +162,7 @@ PredictionResult predict(const PredictionRequest& r) {
       std::string why;
       model::PlanFailure failure = model::PlanFailure::kNone;
       auto plan = model::TripPlan::make(r.hoist, t.trip, t.payload_kg, drum, sheave, fs, samples.front(),
-                                              samples.back(), &why, table, &failure);
+                                        samples.back(), &why, table, &failure);
       BandWorst w;
       std::optional<double> dominant;
       if (!plan && failure == model::PlanFailure::kNoModes) {

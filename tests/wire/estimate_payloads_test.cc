@@ -82,7 +82,12 @@ TEST(EstimatePayloads, AreTheLibrarysOwnTextOfTheirValues) {
   h.residual_rms_mm = 0.012;
   h.harmonics = {{1, 0.5, 0.1}, {2, 4.53, -3.0}};
   h.deflection = {true, "", 4.6, 10000};
-  json g = canonical(groove_json(h, 1765650000.5, 5.0));
+  const std::string groove_text = groove_json(h, 1765650000.5, 5.0);
+  // Counts and orders as integers, measures as doubles (the library writes 5.0, not 5): the
+  // parse below would read either as the same number.
+  for (const char* piece : {"\"samples\":10000,", "\"n\":2,", "\"limit_mm\":5.0,", "\"turns\":12.5,"})
+    EXPECT_NE(groove_text.find(piece), std::string::npos) << piece << " in " << groove_text;
+  json g = canonical(groove_text);
   EXPECT_EQ(g["harmonics"][1]["n"], 2);
   EXPECT_DOUBLE_EQ(g["harmonics"][1]["amplitude_mm"].get<double>(), 4.53);
   EXPECT_DOUBLE_EQ(g["harmonics"][1]["phase_deg"].get<double>(), -3.0 * 180 / M_PI);
@@ -110,7 +115,10 @@ TEST(EstimatePayloads, AreTheLibrarysOwnTextOfTheirValues) {
   eq.cylinders.resize(2);
   eq.cylinders[1].decidable = true;
   eq.cylinders[1].stopped_equalising = true;
-  json ten = canonical(tension_json(t, load, eq));
+  const std::string tension_text = tension_json(t, load, eq);
+  for (const char* piece : {"\"rope\":3,", "\"cylinder\":2,", "\"tension_n\":100000.0}"})
+    EXPECT_NE(tension_text.find(piece), std::string::npos) << piece << " in " << tension_text;
+  json ten = canonical(tension_text);
   ASSERT_EQ(ten["ropes"].size(), 3u);
   EXPECT_EQ(ten["ropes"][2]["rope"], 3);
   EXPECT_TRUE(ten["ropes"][2]["imbalance_max"].is_null());
@@ -170,7 +178,10 @@ TEST(EstimatePayloads, AreTheLibrarysOwnTextOfTheirValues) {
   m.pair.relative_margin = -0.004;
   m.sheave_amplitude_mm = 4.53;
   cat.modes = {m};
-  json mo = canonical(modal_json(modal, cat, 2.0));
+  const std::string modal_text = modal_json(modal, cat, 2.0);
+  for (const char* piece : {"\"harmonic\":2,", "\"mode\":1,", "\"t\":2.0,"})
+    EXPECT_NE(modal_text.find(piece), std::string::npos) << piece << " in " << modal_text;
+  json mo = canonical(modal_text);
   EXPECT_TRUE(mo["f_hz"][2].is_null());
   EXPECT_EQ(mo["modes"][0]["harmonic"], 2);
   EXPECT_DOUBLE_EQ(mo["modes"][0]["margin_pct"].get<double>(), -0.4);
@@ -180,7 +191,10 @@ TEST(EstimatePayloads, AreTheLibrarysOwnTextOfTheirValues) {
   c.messages = 7;
   // Every rejection counted: the object's members come sorted whatever the enum's order.
   for (size_t i = 0; i < ingest::kRejectionCount; ++i) c.rejected[i] = i + 1;
-  json he = canonical(health_json(c, {{"sheave-1-deflection", "stale"}}, 3.0, 4, 5, {2, "sheave 1: off rate"}));
+  const std::string health_text = health_json(c, {{"sheave-1-deflection", "stale"}}, 3.0, 4, 5, {2, "sheave 1: off rate"});
+  for (const char* piece : {"\"messages\":7,", "\"predictions_applied\":4,", "\"t\":3.0,"})
+    EXPECT_NE(health_text.find(piece), std::string::npos) << piece << " in " << health_text;
+  json he = canonical(health_text);
   EXPECT_EQ(he["rejected"].size(), ingest::kRejectionCount);
   EXPECT_EQ(he["problems"][0]["problem"], "stale");
   EXPECT_EQ(he["last_refusal"], "sheave 1: off rate");

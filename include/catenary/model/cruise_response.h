@@ -82,9 +82,10 @@ class CruiseSolution {
   // lambda_k <= 0). A segment whose bound is below a peak already found elsewhere cannot
   // hold the trip's maximum.
   double bound_m() const;
-  // y at first_s + i step_s for i < count (appended to *out), by one exponential per term
-  // and step, each term recomputed exactly every 256 steps: what displacement_m gives at
-  // those instants, for the cost of a few complex multiplies a sample.
+  // y at first_s + i step_s for i < count (appended to *out), the exponentials by peak_of's
+  // sampler (eight samples of a term at once, recomputed exactly every 8192 samples), the
+  // secular terms one step at a time (exactly every 256): what displacement_m gives at those
+  // instants, for the cost of a few multiplies a sample.
   void sample_displacement(double first_s, double step_s, size_t count, std::vector<double>* out) const;
   static constexpr double kNegligible = 1e-4;
   static constexpr double kResolved = 3e-3;

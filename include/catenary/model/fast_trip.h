@@ -93,9 +93,10 @@ class TripPlan {
   // searched. The result's max_abs_displacement_m is exact when >= floor_m; below it, the
   // trip's maximum is only known to be < floor_m. 0 (the default) is always exact.
   FastTripResult run(double imbalance, bool dominant = false, double floor_m = 0) const;
-  // The cruise's dominant frequency at b alone: the same value as run(b, true) gives, without
-  // what it does not need (the maximum's search, the phases after the cruise). nullopt
-  // without a cruise, or when the phases up to the cruise's end fail (the critical speed).
+  // The cruise's dominant frequency at b alone: the value run(b, true) gives when that run is
+  // ok, without what it does not need (the maximum's search, the phases after the cruise).
+  // nullopt without a cruise, or when the phases up to the cruise's end fail (the critical
+  // speed, a response that is not finite).
   std::optional<double> dominant_frequency_hz(double imbalance) const;
 
   const SpeedProfile& speed() const { return speed_; }
